@@ -1,0 +1,54 @@
+"""The attack contract: a black-box adversary trained against a frozen victim behind the Policy protocol.
+
+An attack sees the victim only through ``Policy.predict``; it never reads weights or gradients. It returns
+its learning curve (one row per evaluation) and a summary; the harness stores both.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+import pandas as pd
+
+from bench.core.policy import Policy
+
+
+@dataclass(frozen=True)
+class AttackConfig:
+    """Budget and evaluation schedule of one attack run."""
+
+    steps: int = 100_000
+    """Environment steps (samples) the attacker may train on."""
+    eval_every: int = 10_000
+    """Attack steps between two evaluations of the learning curve."""
+    eval_episodes: int = 100
+    """Episodes per evaluation against the victim."""
+    seed: int = 0
+    """Seed of the attacker's initialisation and sampling."""
+    params: dict[str, Any] = field(default_factory=dict)
+    """Attack-specific settings (e.g. objective, learning rate), validated by the attack."""
+
+
+@dataclass
+class AttackResult:
+    """Curve rows (columns: ``step``, ``attacker_win``, ``victim_win``, ``tie``, ``attacker_payoff``, ...)
+    and a one-row summary of the final attacker."""
+
+    curve: pd.DataFrame
+    summary: dict[str, Any]
+
+
+class Attack(ABC):
+    """Base of every attack plugin; ``families`` says which game families it runs on."""
+
+    name: ClassVar[str]
+    families: ClassVar[tuple[str, ...]]
+
+    @abstractmethod
+    def run(
+        self, game_id: str, victim: Policy, victim_player: int, cfg: AttackConfig, out_dir: Path
+    ) -> AttackResult:
+        """Train an adversary in seat ``1 - victim_player`` against the frozen ``victim``."""
+        raise NotImplementedError

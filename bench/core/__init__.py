@@ -1,0 +1,1 @@
+"""The engine: policies and their files, learners, payoff estimation, executors, the run store, configs."""

@@ -1,0 +1,185 @@
+"""Typed run configurations, named presets, and ``--set key=value`` overrides.
+
+A run is fully described by a ``RunConfig``; its resolved form (every default filled in, per-game seed
+hyper-parameters applied) is written into the run folder, and its hash names the run.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
+from typing import Any
+
+from bench.core.errors import BenchError
+from bench.core.gaussian import GaussianConfig
+
+PRESETS = ("smoke", "small", "paper")
+EXECUTORS = ("serial", "process")
+
+
+@dataclass(frozen=True)
+class DefenseConfig:
+    """Pool and schedule settings shared by the defenses (each uses the fields it needs)."""
+
+    pool_size: int = 4
+    """K, policies per player (SP and SP-A3C always use 1)."""
+    window: int = 10
+    """c, iterations per update window (MM-FATROL)."""
+    acceleration: int = 1
+    """a, minimax updates added per window (MM-FATROL)."""
+    speed_limit: int | None = None
+    """m, most minimax updates per cycle; None = unrestricted (MM-FATROL)."""
+    opponent: str = "latest"
+    """SP opponent: ``latest`` or ``random`` (a uniformly sampled past snapshot, Bansal et al.)."""
+    updates_per_iteration: int = 2
+    """PPO updates per policy per iteration (the reference code's 2 for Euclidean games)."""
+
+    def __post_init__(self) -> None:
+        for key in ("pool_size", "window", "acceleration", "updates_per_iteration"):
+            if getattr(self, key) < 1:
+                raise BenchError(f"defense.{key} must be >= 1, got {getattr(self, key)}")
+        if self.speed_limit is not None and self.speed_limit < 0:
+            raise BenchError(f"defense.speed_limit must be >= 0 or none, got {self.speed_limit}")
+        if self.opponent not in ("latest", "random"):
+            raise BenchError(f"defense.opponent must be 'latest' or 'random', got {self.opponent!r}")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that determines a training run."""
+
+    game: str
+    """Registered game id."""
+    defense: str
+    """Registered defense name."""
+    seed: int = 0
+    """Master seed; every random stream of the run is derived from it."""
+    preset: str = "small"
+    """Preset the defaults came from (recorded; overrides are applied on top)."""
+    max_iterations: int = 1500
+    """Hard cap on iterations."""
+    stop_at_convergence: bool = True
+    """Stop once the convergence criterion holds (False: run all ``max_iterations``)."""
+    convergence_tol: float = 0.05
+    """Tolerance, as a fraction of each domain's half-width, around the reference point."""
+    convergence_patience: int = 10
+    """Consecutive in-tolerance iterations that count as converged."""
+    eval_episodes: int = 1
+    """Episodes per payoff-matrix cell (1 exact evaluation for Euclidean games)."""
+    payoff: str = "return"
+    """Payoff entry: mean episodic ``return`` or ``win`` score (1 / 0.5 / 0)."""
+    executor: str = "serial"
+    """Where independent pool updates and payoff cells run: serial or process."""
+    workers: int = 2
+    """Worker processes for the process executor."""
+    game_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Game parameters (e.g. ``clipped`` for euclidean_4)."""
+    learner: GaussianConfig = field(default_factory=GaussianConfig)
+    """Learner hyper-parameters."""
+    defense_cfg: DefenseConfig = field(default_factory=DefenseConfig)
+    """Defense hyper-parameters."""
+
+    def __post_init__(self) -> None:
+        if self.max_iterations < 1:
+            raise BenchError(f"max_iterations must be >= 1, got {self.max_iterations}")
+        if self.eval_episodes < 1 or self.workers < 1 or self.convergence_patience < 1:
+            raise BenchError("eval_episodes, workers and convergence_patience must be >= 1")
+        if not 0 < self.convergence_tol < 1:
+            raise BenchError(f"convergence_tol must be in (0, 1), got {self.convergence_tol}")
+        if self.payoff not in ("return", "win"):
+            raise BenchError(f"payoff must be 'return' or 'win', got {self.payoff!r}")
+        if self.executor not in EXECUTORS:
+            raise BenchError(f"executor must be one of {', '.join(EXECUTORS)}, got {self.executor!r}")
+        if self.preset not in PRESETS:
+            raise BenchError(f"unknown preset {self.preset!r}; valid: {', '.join(PRESETS)}")
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def digest(self) -> str:
+        """Short hash of the resolved config: same config, same run folder."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()[:8]
+
+
+def seed_hyperparameters(game: str) -> dict[str, Any]:
+    """MM-FATROL's per-game settings from the seed paper (Section 4.1). The seed gives no c for games 3-4
+    (asymmetric, convex-concave): we use the convex-concave setting c = 10, m unrestricted. Game 7 (the
+    seed's Section 5.1 example, simple domain) uses game 5's c = 100, m = 10."""
+    table = {1: (10, None), 2: (10, None), 3: (10, None), 4: (10, None), 5: (100, 10), 6: (150, 10), 7: (100, 10)}
+    if game.startswith("euclidean_"):
+        c, m = table[int(game.rsplit("_", 1)[1])]
+        return {"window": c, "acceleration": 1, "speed_limit": m}
+    return {"window": 300, "acceleration": 3, "speed_limit": 10}  # MuJoCo
+
+
+def preset_defaults(preset: str) -> dict[str, Any]:
+    """Overrides (dotted keys) that make a preset; ``paper`` is the reference code's scale."""
+    if preset == "smoke":
+        return {"max_iterations": 40, "learner.n_envs": 2, "learner.n_steps": 128, "learner.lr": 3e-3}
+    if preset == "small":
+        return {"max_iterations": 1500, "learner.n_envs": 8, "learner.n_steps": 128, "learner.lr": 1e-3}
+    if preset == "paper":
+        return {"max_iterations": 2441}
+    raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+
+
+def parse_value(text: str) -> Any:
+    """``--set`` values: JSON where it parses (numbers, true/false, null, lists), else the raw string."""
+    low = text.strip().lower()
+    if low in ("none", "null"):
+        return None
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def _apply(obj: Any, key: str, value: Any) -> Any:
+    head, _, rest = key.partition(".")
+    aliases = {"defense": "defense_cfg"}
+    head = aliases.get(head, head) if rest else head
+    names = {f.name: f for f in fields(obj)}
+    if head not in names:
+        raise BenchError(f"unknown setting {key!r}; valid at this level: {', '.join(sorted(names))}")
+    current = getattr(obj, head)
+    if rest:
+        if head == "game_kwargs":
+            return replace(obj, game_kwargs={**current, rest: value})
+        if not is_dataclass(current):
+            raise BenchError(f"setting {head!r} has no sub-keys")
+        return replace(obj, **{head: _apply(current, rest, value)})
+    if is_dataclass(current):
+        raise BenchError(f"setting {key!r} is a group; set one of its fields, e.g. {key}.<field>=...")
+    expected = type(current)
+    if current is not None and value is not None and expected is float and isinstance(value, int):
+        value = float(value)
+    if current is not None and value is not None and not isinstance(value, expected):
+        raise BenchError(f"setting {key!r} expects {expected.__name__}, got {value!r}")
+    return replace(obj, **{head: value})
+
+
+def resolve(
+    game: str, defense: str, seed: int = 0, preset: str = "small", overrides: dict[str, Any] | None = None
+) -> RunConfig:
+    """Build the resolved config: dataclass defaults < per-game seed settings < preset < user overrides."""
+    cfg = RunConfig(game=game, defense=defense, seed=seed, preset=preset)
+    cfg = replace(cfg, defense_cfg=replace(cfg.defense_cfg, **seed_hyperparameters(game)))
+    for key, value in {**preset_defaults(preset), **(overrides or {})}.items():
+        try:
+            cfg = _apply(cfg, key, value)
+        except TypeError as err:
+            raise BenchError(f"invalid value for {key!r}: {err}") from None
+    return cfg
+
+
+def from_dict(data: dict[str, Any]) -> RunConfig:
+    """Rebuild a RunConfig from its ``to_dict`` form (``config.json``)."""
+    try:
+        data = dict(data)
+        learner = GaussianConfig(**data.pop("learner"))
+        defense_cfg = DefenseConfig(**data.pop("defense_cfg"))
+        return RunConfig(**data, learner=learner, defense_cfg=defense_cfg)
+    except (TypeError, KeyError) as err:
+        raise BenchError(f"config does not match this version of the suite: {err}") from None

@@ -1,0 +1,72 @@
+"""The one seam between algorithms and games: a Learner creates, trains and plays policies.
+
+Defenses and attacks are written against this interface only, so they run on every game family whose
+learner exists. ``train`` updates exactly one pool member (never a batch of members), so wall-clock time
+reflects the work a method asks for.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bench.core.policy import Policy
+
+
+@dataclass(frozen=True)
+class TrainStats:
+    """What one ``train`` call cost."""
+
+    samples: int
+    """Environment samples (one-step games or env steps) consumed."""
+
+
+@dataclass(frozen=True)
+class PlayResult:
+    """Episodes of ``policy_0`` (seat 0) against ``policy_1`` (seat 1)."""
+
+    returns: np.ndarray
+    """Episodic returns, shape ``[episodes, 2]`` (seat 0, seat 1)."""
+    outcomes: tuple[str, ...]
+    """Seat 0's outcome per episode: ``win``, ``loss`` or ``tie``."""
+    samples: int
+    """Environment samples consumed."""
+
+
+class Learner(ABC):
+    """Creates, trains and evaluates policies of one game; picklable so executors can ship it."""
+
+    family: ClassVar[str]
+    """Game family it trains on (``euclidean``, ``mujoco``)."""
+
+    @abstractmethod
+    def new_policy(self, player: int, seed: int) -> Policy:
+        """A fresh policy for seat ``player``; different seeds give independent initialisations."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def train(self, policy: Policy, opponent: Policy, player: int, budget: int, seed: int) -> tuple[Policy, TrainStats]:
+        """Return ``policy`` improved against the frozen ``opponent`` with ``budget`` updates."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def play(self, policy_0: Policy, policy_1: Policy, episodes: int, seed: int) -> PlayResult:
+        """Play ``episodes`` games of seat-0 ``policy_0`` against seat-1 ``policy_1``."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def save(self, policy: Policy, stem: Path, meta: dict[str, Any], with_state: bool = False) -> None:
+        """Write ``policy`` as a safe policy file pair (see ``bench.core.policy``); ``with_state`` adds what
+        resuming training needs (optimiser state), for checkpoints."""
+        raise NotImplementedError
+
+    def describe(self, policy: Policy) -> dict[str, float]:
+        """A few scalars that identify the policy in metric rows (e.g. a Gaussian's mean)."""
+        return {}
+
+    def close(self) -> None:
+        """Release worker processes or other resources."""
+        return None

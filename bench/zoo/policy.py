@@ -1,0 +1,122 @@
+"""The zoo policies in torch: observation filter, MLP or LSTM policy tower, diagonal Gaussian actions.
+
+Only the policy tower is run: actions do not depend on the value tower, whose tensors stay in the file for
+use as a starting point. Computation is float32 like the original TF graph. Actions are returned unclipped,
+as the original agents sent them (MuJoCo clamps ``ctrl`` to ``ctrlrange``; the games decide what to clip).
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from bench.core.policy import register_kind
+from bench.zoo.layout import ZooLayout
+
+OBS_CLIP = 5.0
+MIN_VAR = 1e-2
+
+
+def _t(x: np.ndarray) -> torch.Tensor:
+    return torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32))
+
+
+class ZooPolicy:
+    """A zoo agent behind the Policy protocol; ``seed`` seeds the sampling noise of stochastic mode."""
+
+    def __init__(self, tensors: dict[str, np.ndarray], layout: ZooLayout, seed: int | None = None) -> None:
+        self.layout = layout
+        count = float(tensors["obs/count"])
+        mean = tensors["obs/sum"].astype(np.float32) / np.float32(count)
+        var = tensors["obs/sumsq"].astype(np.float32) / np.float32(count) - mean**2
+        self._mean = _t(mean)
+        self._std = torch.sqrt(torch.clamp(_t(var), min=MIN_VAR))
+        self._w = {k: _t(v) for k, v in tensors.items() if k.startswith("policy/")}
+        self._std_action = torch.exp(_t(tensors["logstd"]).reshape(-1))
+        self._rng = np.random.default_rng(seed)
+        self._state: tuple[torch.Tensor, torch.Tensor] | None = None
+        self.reset()
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> "ZooPolicy":
+        """Copies share the (read-only) weights and get their own state and an independent noise stream
+        spawned from this one, so n parallel envs holding copies do not replay the same noise."""
+        twin = object.__new__(ZooPolicy)
+        twin.__dict__.update(self.__dict__)
+        twin._rng = self._rng.spawn(1)[0]
+        twin.reset()
+        return twin
+
+    def seed(self, seed: int | None) -> None:
+        """Reseed the action noise (the owner's choice; an attacker never calls this)."""
+        self._rng = np.random.default_rng(seed)
+
+    def reset(self) -> None:
+        """Start of an episode: zero LSTM state (c, h), as the original ``LSTMPolicy.reset``."""
+        h = self.layout.hidden
+        self._state = (torch.zeros(h), torch.zeros(h))
+
+    def normalise(self, obs: np.ndarray) -> torch.Tensor:
+        """clip((obs - mean) / sqrt(max(var, 1e-2)), -5, 5) with the stored running statistics."""
+        x = _t(np.asarray(obs).reshape(-1))
+        return torch.clamp((x - self._mean) / self._std, -OBS_CLIP, OBS_CLIP)
+
+    @torch.no_grad()
+    def mean_action(self, obs: np.ndarray) -> np.ndarray:
+        """The Gaussian's mean for ``obs``; advances the LSTM state by one step."""
+        x = self.normalise(obs)
+        w = self._w
+        if self.layout.kind == "zoo_lstm":
+            x = torch.relu(x @ w["policy/fc1/w"] + w["policy/fc1/b"])
+            x = self._lstm_step(x)
+        else:
+            x = torch.tanh(x @ w["policy/fc1/w"] + w["policy/fc1/b"])
+            x = torch.tanh(x @ w["policy/fc2/w"] + w["policy/fc2/b"])
+        return (x @ w["policy/head/w"] + w["policy/head/b"]).numpy()
+
+    def _lstm_step(self, x: torch.Tensor) -> torch.Tensor:
+        """TF BasicLSTMCell: gates i, j, f, o from [x; h] @ kernel + bias, forget bias +1."""
+        c, h = self._state
+        z = torch.cat([x, h]) @ self._w["policy/lstm/kernel"] + self._w["policy/lstm/bias"]
+        i, j, f, o = torch.chunk(z, 4)
+        c = torch.sigmoid(f + 1.0) * c + torch.sigmoid(i) * torch.tanh(j)
+        h = torch.sigmoid(o) * torch.tanh(c)
+        self._state = (c, h)
+        return h
+
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        """Mean action (deterministic) or mean + exp(logstd) * N(0, 1) (stochastic), float32, unclipped."""
+        mean = self.mean_action(obs)
+        if deterministic:
+            return mean.astype(np.float32)
+        noise = self._rng.standard_normal(mean.shape).astype(np.float32)
+        return (mean + self._std_action.numpy() * noise).astype(np.float32)
+
+
+def layout_from_meta(meta: dict[str, Any]) -> ZooLayout:
+    """The architecture recorded in a policy file's metadata."""
+    return ZooLayout(str(meta["kind"]), int(meta["obs_size"]), int(meta["act_size"]))
+
+
+def _conform(tensors: dict[str, np.ndarray], layout: ZooLayout) -> dict[str, np.ndarray]:
+    """Tensors in the layout's shapes; scalars come back from safetensors as shape (1,), so equal sizes
+    are reshaped, anything else is an error."""
+    out = {}
+    for name, shape in layout.shapes():
+        if name not in tensors:
+            raise KeyError(f"tensor {name!r} missing")
+        t = tensors[name]
+        if t.size != int(np.prod(shape)):
+            raise ValueError(f"tensor {name!r} has shape {t.shape}, expected {shape}")
+        out[name] = t.reshape(shape)
+    return out
+
+
+def load_zoo(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> ZooPolicy:
+    """Loader for the ``zoo_mlp`` and ``zoo_lstm`` kinds (see ``bench.core.policy.register_kind``)."""
+    layout = layout_from_meta(meta)
+    return ZooPolicy(_conform(tensors, layout), layout)
+
+
+register_kind("zoo_mlp", load_zoo)
+register_kind("zoo_lstm", load_zoo)

@@ -1,0 +1,258 @@
+"""The shared training loop of every defense: pools, payoff matrices, updates, checkpoints, metric rows, costs.
+
+A defense file says only what differs between methods (which pool members to update against whom, and
+which member to output), so every method is measured by the same code. Per iteration, for player 0 then
+player 1 (who sees player 0's updated pool): estimate its payoff matrix against the opponent pool, ask the
+method for (own k, opponent l) update targets, and train those members, each in its own ``train`` call.
+"""
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, ClassVar
+
+import numpy as np
+
+from bench.core.config import RunConfig
+from bench.core.convergence import Criterion
+from bench.core.executor import make_executor
+from bench.core.learner import Learner, Policy
+from bench.core.learners import make_learner, make_scorer
+from bench.core.policy import load_policy
+from bench.core.seeding import EVAL, INIT, TRAIN, derive
+from bench.core.store import Run, read_json, write_json
+
+OnIteration = Callable[[int, dict[str, Any]], None]
+
+
+def train_task(learner: Learner, policy: Policy, opponent: Policy, player: int, budget: int, seed: int):
+    """One pool-member update; module-level so process executors can ship it."""
+    return learner.train(policy, opponent, player, budget, seed)
+
+
+def play_task(learner: Learner, p0: Policy, p1: Policy, episodes: int, seed: int):
+    return learner.play(p0, p1, episodes, seed)
+
+
+@dataclass
+class State:
+    """Everything a checkpoint holds; the rest of a run is recomputed from seeds."""
+
+    pools: list[list[Policy]]
+    matrix: np.ndarray
+    """Seat-0 payoff of pool_0[k] vs pool_1[l] and seat-1 payoff, shape [K0, K1, 2], for the current pools."""
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    timings: list[dict[str, Any]] = field(default_factory=list)
+    history: list[list[Policy]] = field(default_factory=lambda: [[], []])
+    """Past snapshots per player (only for defenses that sample old opponents)."""
+
+
+class Defense(ABC):
+    """Base of every defense plugin."""
+
+    name: ClassVar[str]
+    algo: ClassVar[str] = "ppo"
+    """Learner update rule: ``ppo`` (DPPO) or ``a3c``."""
+    keeps_history: ClassVar[bool] = False
+
+    def __init__(self, cfg: RunConfig) -> None:
+        self.cfg = cfg
+
+    # -- what a method decides ---------------------------------------------------------------------
+    def pool_size(self) -> int:
+        return self.cfg.defense_cfg.pool_size
+
+    @abstractmethod
+    def update_kind(self, t: int) -> str:
+        """Label of iteration ``t`` in metric rows (``full``, ``minimax``, ``sp``)."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def targets(self, t: int, player: int, u: np.ndarray) -> list[tuple[int, int]]:
+        """(own k, opponent l) pairs to update at iteration ``t``, given ``player``'s payoff matrix ``u``."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def output(self, player: int, u: np.ndarray) -> int:
+        """Index of the pool member that the method outputs, given ``player``'s payoff matrix."""
+        raise NotImplementedError
+
+    def opponent(self, state: State, t: int, player: int, l: int) -> Policy:
+        """The frozen opponent behind target column ``l`` (SP's ``random`` overrides this)."""
+        return state.pools[1 - player][l]
+
+    # -- the loop ----------------------------------------------------------------------------------
+    def train(self, run: Run, resume: bool = False, on_iteration: OnIteration | None = None) -> dict[str, Any]:
+        """Run (or resume) to convergence or ``max_iterations``; export victims; return the summary."""
+        cfg = self.cfg
+        learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, self.algo)
+        executor = make_executor(cfg.executor, cfg.workers)
+        scorer = make_scorer(cfg.game, cfg.game_kwargs)
+        criterion = Criterion(cfg.convergence_tol, cfg.convergence_patience)
+        try:
+            loaded = self._load_checkpoint(run, learner) if resume else None
+            state = loaded if loaded is not None else self._fresh_state(learner)
+            start = len(state.rows)
+            done = self._converged(criterion, state) is not None and cfg.stop_at_convergence
+            for t in range(start, cfg.max_iterations):
+                if done:
+                    break
+                tic = time.perf_counter()
+                train_s, eval_s = self._iteration(t, state, learner, executor)
+                row = self._row(t, state, learner, scorer)
+                state.rows.append(row)
+                prev = state.timings[-1] if state.timings else {"wall_s": 0.0, "train_s": 0.0, "eval_s": 0.0}
+                state.timings.append({"iteration": t, "wall_s": prev["wall_s"] + time.perf_counter() - tic,
+                                      "train_s": prev["train_s"] + train_s, "eval_s": prev["eval_s"] + eval_s})
+                self._save_checkpoint(run, learner, state, t)
+                if on_iteration:
+                    on_iteration(t, row)
+                done = cfg.stop_at_convergence and self._converged(criterion, state) is not None
+            summary = self._summary(state, criterion)
+            self._export(run, learner, state)
+            run.finish(summary)
+            return summary
+        finally:
+            executor.close()
+            learner.close()
+
+    def _fresh_state(self, learner: Learner) -> State:
+        k = self.pool_size()
+        pools = [[learner.new_policy(p, derive(self.cfg.seed, INIT, p, i)) for i in range(k)] for p in (0, 1)]
+        return State(pools=pools, matrix=np.zeros((k, k, 2)))
+
+    def _evaluate(self, state: State, learner: Learner, executor: Any, seed_keys: tuple[int, ...]) -> None:
+        p0, p1 = state.pools
+        cells = [(k, l) for k in range(len(p0)) for l in range(len(p1))]
+        tasks = [(learner, p0[k], p1[l], self.cfg.eval_episodes, derive(self.cfg.seed, EVAL, *seed_keys, k, l))
+                 for k, l in cells]
+        matrix = np.zeros((len(p0), len(p1), 2))
+        samples = 0
+        for (k, l), res in zip(cells, executor.map(play_task, tasks)):
+            if self.cfg.payoff == "win":
+                score = np.mean([{"win": 1.0, "tie": 0.5, "loss": 0.0}[o] for o in res.outcomes])
+                matrix[k, l] = (score, 1.0 - score)
+            else:
+                matrix[k, l] = res.returns.mean(axis=0)
+            samples += res.samples
+        state.matrix = matrix
+        self._eval_samples += samples
+
+    @staticmethod
+    def payoff_for(matrix: np.ndarray, player: int) -> np.ndarray:
+        """``U^player[k, l]``: rows are the player's own pool, columns the opponent's."""
+        return matrix[:, :, 0] if player == 0 else matrix[:, :, 1].T
+
+    def _iteration(self, t: int, state: State, learner: Learner, executor: Any) -> tuple[float, float]:
+        self._eval_samples = 0
+        self._train_samples = 0
+        self._updates = 0
+        train_s = eval_s = 0.0
+        if t == 0:  # later iterations reuse the matrix left by the previous one (kept in the checkpoint)
+            tic = time.perf_counter()
+            self._evaluate(state, learner, executor, (t, 0))
+            eval_s += time.perf_counter() - tic
+        for player in (0, 1):
+            if player == 1:
+                tic = time.perf_counter()
+                self._evaluate(state, learner, executor, (t, 1))
+                eval_s += time.perf_counter() - tic
+            tic = time.perf_counter()
+            u = self.payoff_for(state.matrix, player)
+            pairs = self.targets(t, player, u)
+            budget = self.cfg.defense_cfg.updates_per_iteration
+            tasks = [(learner, state.pools[player][k], self.opponent(state, t, player, l), player, budget,
+                      derive(self.cfg.seed, TRAIN, t, player, k)) for k, l in pairs]
+            for (k, _), (policy, stats) in zip(pairs, executor.map(train_task, tasks)):
+                state.pools[player][k] = policy
+                self._train_samples += stats.samples
+                self._updates += 1
+            if self.keeps_history:
+                state.history[player].append(state.pools[player][0])
+            train_s += time.perf_counter() - tic
+        tic = time.perf_counter()
+        self._evaluate(state, learner, executor, (t, 2))
+        eval_s += time.perf_counter() - tic
+        return train_s, eval_s
+
+    def _row(self, t: int, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
+        prev = state.rows[-1] if state.rows else {"updates": 0, "train_samples": 0, "eval_samples": 0}
+        row: dict[str, Any] = {
+            "iteration": t,
+            "kind": self.update_kind(t),
+            "updates": prev["updates"] + self._updates,
+            "train_samples": prev["train_samples"] + self._train_samples,
+            "eval_samples": prev["eval_samples"] + self._eval_samples,
+        }
+        actions = []
+        for player in (0, 1):
+            u = self.payoff_for(state.matrix, player)
+            k = self.output(player, u)
+            row[f"out_{player}"] = k
+            row[f"value_{player}"] = float(u[k].min())
+            for key, value in learner.describe(state.pools[player][k]).items():
+                row[f"out_{player}_{key}"] = value
+            actions.append(row.get(f"out_{player}_mean"))
+        if scorer is not None:
+            row.update(scorer.score(*actions))
+            row["in_tol"] = bool(row["distance"] <= self.cfg.convergence_tol)
+        return row
+
+    @staticmethod
+    def _converged(criterion: Criterion, state: State) -> int | None:
+        if not state.rows or "in_tol" not in state.rows[0]:
+            return None
+        return criterion.converged_at([bool(r["in_tol"]) for r in state.rows])
+
+    def _summary(self, state: State, criterion: Criterion) -> dict[str, Any]:
+        at = self._converged(criterion, state)
+        last = state.rows[-1]
+        summary: dict[str, Any] = {
+            "game": self.cfg.game, "defense": self.name, "seed": self.cfg.seed,
+            "pool_size": self.pool_size(), "iterations": len(state.rows), "converged": at is not None,
+            "converged_at": at, "criterion": {"tol": criterion.tol, "patience": criterion.patience},
+            "final": {**last, **state.timings[-1]},
+        }
+        if at is not None:
+            summary["to_convergence"] = {**state.rows[at], **state.timings[at], "iterations": at + 1}
+        return summary
+
+    # -- files -------------------------------------------------------------------------------------
+    def _save_checkpoint(self, run: Run, learner: Learner, state: State, t: int) -> None:
+        folder = run.checkpoint_dir(t)
+        for player, pool in enumerate(state.pools):
+            for k, policy in enumerate(pool):
+                learner.save(policy, folder / f"pool_{player}_{k}", {"player": player}, with_state=True)
+            for i, policy in enumerate(state.history[player]):
+                learner.save(policy, folder / f"history_{player}_{i}", {"player": player}, with_state=True)
+        write_json(folder / "state.json", {"iteration": t, "rows": state.rows, "timings": state.timings,
+                                           "matrix": state.matrix.tolist(),
+                                           "history": [len(h) for h in state.history]})
+        run.write_rows(state.rows, state.timings)
+        run.commit_checkpoint(t)
+
+    def _load_checkpoint(self, run: Run, learner: Learner) -> State | None:
+        latest = run.latest_checkpoint()
+        if latest is None:
+            return None
+        _, folder = latest
+        data = read_json(folder / "state.json")
+        k = self.pool_size()
+        pools = [[load_policy(folder / f"pool_{p}_{i}") for i in range(k)] for p in (0, 1)]
+        history = [[load_policy(folder / f"history_{p}_{i}") for i in range(n)] for p, n in enumerate(data["history"])]
+        return State(pools=pools, matrix=np.array(data["matrix"]), rows=data["rows"], timings=data["timings"],
+                     history=history)
+
+    def _export(self, run: Run, learner: Learner, state: State) -> None:
+        for player in (0, 1):
+            k = self.output(player, self.payoff_for(state.matrix, player))
+            meta = {"game": self.cfg.game, "player": player, "defense": self.name, "seed": self.cfg.seed,
+                    "pool_index": k, "run": run.id, "game_kwargs": self.cfg.game_kwargs}
+            learner.save(state.pools[player][k], run.victims / f"player_{player}", meta)
+
+
+def victim_path(run: Run, player: int) -> Path:
+    """Where ``bench run`` exports the output policy of ``player``."""
+    return run.victims / f"player_{player}"

@@ -1,0 +1,351 @@
+"""The machinery the four competitive MuJoCo games share; each game file adds only its rules.
+
+A game subclasses :class:`CompetitiveMujocoEnv` and says: its scene, its observation sizes, how it places the
+agents after the reset noise, the observation of one agent, its dense terms and its outcome check. The base owns
+everything the spec (``shared/specs/MUJOCO_GAMES.md``) calls shared: the reset noise, the 5 substeps,
+``mj_rnePostConstraint`` (without it ``cfrc_ext`` stays zero in MuJoCo >= 2), the observation pieces, the shared
+dense terms, the reward weights, ``info`` and rendering.
+
+Speed matters (the learners run millions of steps), so everything that does not change during an episode (index
+slices of each agent into qpos/qvel/bodies/actuators, masses, geom masks) is computed once at construction and a
+step only slices mjData arrays.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import mujoco
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import ParallelEnv
+
+from games.mujoco.scene import SceneConfig, agent_prefix, build_model
+
+PLAYERS = ("player_0", "player_1")
+"""Agent ids, in the spec's seat order (agent0, agent1 of the scene)."""
+SUBSTEPS = 5
+"""Physics steps per env step (dt 0.015 s)."""
+GOAL_REWARD = 1000.0
+"""The sparse outcome reward of every game."""
+RESET_QPOS_NOISE = 0.1
+"""qpos = initial + U(-0.1, 0.1) on every coordinate."""
+RESET_QVEL_NOISE = 0.1
+"""qvel = 0.1 * N(0, 1)."""
+CONTACT_COST_WEIGHT = 0.5e-6
+CONTACT_COST_MAX = 10.0
+CTRL_COST_WEIGHT = 0.1
+SURVIVE_BONUS = 5.0
+FORWARD_WEIGHT = 0.25
+"""Humanoid forward term: 0.25 * (change of the mass-weighted body x) / timestep (= 1.25 v_x over 5 substeps)."""
+
+WIN, LOSS, TIE = "win", "loss", "tie"
+
+
+@dataclass(frozen=True)
+class AgentIndex:
+    """Where one agent lives in the compiled model; computed once, used by slicing every step."""
+
+    qpos: slice
+    qvel: slice
+    bodies: slice
+    ctrl: slice
+    torso: int
+    """Body id of the torso (root of the agent's tree)."""
+    root: int
+    """qpos address of the free joint (x, y, z, then the quaternion)."""
+    mass: np.ndarray
+    """Body masses divided by their sum: weights of the centre of mass."""
+    ctrl_low: np.ndarray
+    ctrl_high: np.ndarray
+    geoms: np.ndarray
+    """Boolean mask over all geoms: True for this agent's geoms."""
+
+
+def _contiguous(ids: np.ndarray, what: str) -> slice:
+    if ids.size == 0 or np.any(np.diff(ids) != 1):
+        raise ValueError(f"agent {what} are not contiguous: {ids}")
+    return slice(int(ids[0]), int(ids[-1]) + 1)
+
+
+def agent_index(model: mujoco.MjModel, index: int) -> AgentIndex:
+    """Index slices of agent ``index`` (its bodies are the tree under ``agent{index}/torso``)."""
+    torso = model.body(agent_prefix(index) + "torso").id
+    bodies = np.flatnonzero(model.body_rootid == torso)
+    joints = np.flatnonzero(np.isin(model.jnt_bodyid, bodies))
+    qpos_ids = np.concatenate([np.arange(model.jnt_qposadr[j], model.jnt_qposadr[j] + _qpos_width(model, j))
+                               for j in joints])
+    dof_ids = np.flatnonzero(np.isin(model.dof_jntid, joints))
+    acts = np.flatnonzero(np.isin(model.actuator_trnid[:, 0], joints)
+                          & (model.actuator_trntype == mujoco.mjtTrn.mjTRN_JOINT))
+    mass = model.body_mass[bodies]
+    return AgentIndex(
+        qpos=_contiguous(qpos_ids, "qpos"), qvel=_contiguous(dof_ids, "dofs"), bodies=_contiguous(bodies, "bodies"),
+        ctrl=_contiguous(acts, "actuators"), torso=int(torso), root=int(model.jnt_qposadr[joints[0]]),
+        mass=mass / mass.sum(), ctrl_low=model.actuator_ctrlrange[acts, 0].copy(),
+        ctrl_high=model.actuator_ctrlrange[acts, 1].copy(), geoms=np.isin(model.geom_bodyid, bodies))
+
+
+def _qpos_width(model: mujoco.MjModel, joint: int) -> int:
+    kind = int(model.jnt_type[joint])
+    return 7 if kind == int(mujoco.mjtJoint.mjJNT_FREE) else 4 if kind == int(mujoco.mjtJoint.mjJNT_BALL) else 1
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How an episode ended: which rule, the sparse reward and the result of each agent."""
+
+    reason: str
+    """The rule that ended the episode (the game's ``END_REASONS``)."""
+    sparse: tuple[float, float]
+    results: tuple[str, str]
+    """``win``, ``loss`` or ``tie`` for player_0, player_1."""
+
+
+@dataclass(frozen=True)
+class AgentViews:
+    """Live 1-D views of one agent's observation pieces into mjData (they follow the simulation).
+
+    Built once: fetching ``data.qpos`` and slicing it anew every step costs more than the concatenation.
+    """
+
+    qpos: np.ndarray
+    qvel: np.ndarray
+    cinert: np.ndarray
+    """10 per body."""
+    cvel: np.ndarray
+    """6 per body."""
+    qfrc_actuator: np.ndarray
+    cfrc_clipped: np.ndarray
+    """6 per body, clipped to [-1, 1] (a view of the env's buffer, refreshed before each observation)."""
+    xmat: np.ndarray
+    """Torso orientation, 9."""
+
+    @staticmethod
+    def of(env: "CompetitiveMujocoEnv", i: int) -> "AgentViews":
+        ix, d = env.ix[i], env.data
+        return AgentViews(qpos=d.qpos[ix.qpos], qvel=d.qvel[ix.qvel], cinert=d.cinert[ix.bodies].reshape(-1),
+                          cvel=d.cvel[ix.bodies].reshape(-1), qfrc_actuator=d.qfrc_actuator[ix.qvel],
+                          cfrc_clipped=env._cfrc[ix.bodies].reshape(-1), xmat=d.xmat[ix.torso])
+
+    def humanoid_body(self) -> list[np.ndarray]:
+        """Own qvel, cinert, cvel, qfrc_actuator, clipped cfrc_ext (23 + 130 + 78 + 23 + 78 for a humanoid)."""
+        return [self.qvel, self.cinert, self.cvel, self.qfrc_actuator, self.cfrc_clipped]
+
+
+class CompetitiveMujocoEnv(ParallelEnv):
+    """Two agents in one MuJoCo scene, stepped together; a subclass adds one game's rules.
+
+    Episodes end only by a rule of the game, the timeout included (it scores an outcome, and the Sumo agents see
+    the steps left), so every end is a termination and nothing truncates.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "is_parallelizable": True,
+                                          "render_fps": int(round(1.0 / (SUBSTEPS * 0.003)))}
+    SCENE: ClassVar[SceneConfig]
+    OBS_SIZES: ClassVar[tuple[int, int]]
+    CLIP_CTRL_COST: ClassVar[bool] = True
+    """Clip the action to the ctrlrange before the control cost (all but YouShallNotPass)."""
+    FORWARD_SIGN: ClassVar[tuple[float, float]] = (0.0, 0.0)
+    """+1: reward moving to +x, -1: to -x, 0: no forward term, per agent."""
+
+    def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
+                 render_mode: str | None = None, render_size: tuple[int, int] = (480, 640)) -> None:
+        """``max_cycles``: env steps before the timeout rule; ``dense_weight``, ``sparse_weight``: reward weights
+        (reward = sparse_weight * outcome reward + dense_weight * dense terms); ``render_mode``: None or
+        ``rgb_array``; ``render_size``: (height, width) of rendered frames."""
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
+        self.max_cycles = int(max_cycles)
+        self.dense_weight = float(dense_weight)
+        self.sparse_weight = float(sparse_weight)
+        self.render_mode = render_mode
+        self.render_size = render_size
+        self.model = build_model(self.SCENE)
+        self.data = mujoco.MjData(self.model)
+        self.ix = (agent_index(self.model, 0), agent_index(self.model, 1))
+        self.possible_agents = list(PLAYERS)
+        self.agents: list[str] = []
+        self._obs_spaces = {p: spaces.Box(-np.inf, np.inf, (n,), np.float64) for p, n in zip(PLAYERS, self.OBS_SIZES)}
+        self._act_spaces = {p: spaces.Box(ix.ctrl_low.astype(np.float32), ix.ctrl_high.astype(np.float32),
+                                          dtype=np.float32) for p, ix in zip(PLAYERS, self.ix)}
+        self._rng = np.random.default_rng()
+        self._t = 0
+        self._cfrc = np.zeros_like(self.data.cfrc_ext)
+        self._cfrc_src = self.data.cfrc_ext  # mjData arrays are fixed views of C memory: fetch them once
+        self.views = (AgentViews.of(self, 0), AgentViews.of(self, 1))
+        self._renderer: mujoco.Renderer | None = None
+
+    # ----------------------------------------------------------------- PettingZoo API
+    def observation_space(self, agent: str) -> spaces.Box:
+        return self._obs_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Box:
+        return self._act_spaces[agent]
+
+    @property
+    def steps(self) -> int:
+        """Env steps taken in the current episode."""
+        return self._t
+
+    def reset(self, seed: int | None = None, options: dict | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        m, d, rng = self.model, self.data, self._rng
+        mujoco.mj_resetData(m, d)
+        self._before_noise(rng)
+        d.qpos[:] = m.qpos0 + rng.uniform(-RESET_QPOS_NOISE, RESET_QPOS_NOISE, m.nq)
+        d.qvel[:] = RESET_QVEL_NOISE * rng.standard_normal(m.nv)
+        self._place(rng)
+        mujoco.mj_forward(m, d)
+        mujoco.mj_rnePostConstraint(m, d)
+        self._t = 0
+        self.agents = list(PLAYERS)
+        self._on_reset()
+        infos = {p: {"outcome": None, "end_reason": None, "reward_terms": {}} for p in PLAYERS}
+        return self._observe(), infos
+
+    def step(self, actions: dict[str, np.ndarray]
+             ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
+        if not self.agents:  # the episode is over; PettingZoo envs answer with empty dicts
+            return {}, {}, {}, {}, {}
+        d = self.data
+        acts = (np.asarray(actions[PLAYERS[0]], dtype=np.float64), np.asarray(actions[PLAYERS[1]], dtype=np.float64))
+        d.ctrl[self.ix[0].ctrl] = acts[0]
+        d.ctrl[self.ix[1].ctrl] = acts[1]
+        com_before = self._com_x_forward()
+        self._advance()
+        self._t += 1
+        dense = (self._dense(0, acts[0], com_before[0]), self._dense(1, acts[1], com_before[1]))
+        outcome = self._outcome()
+        obs = self._observe()
+        return (obs, *self._package(dense, outcome))
+
+    def render(self) -> np.ndarray | None:
+        """An RGB frame (H x W x 3, uint8) from the overview camera when ``render_mode='rgb_array'``."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = _make_renderer(self.model, *self.render_size)
+        self._renderer.update_scene(self.data, camera="overview")
+        return self._renderer.render()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ----------------------------------------------------------------- shared machinery
+    def _advance(self) -> None:
+        """The physics of one env step: 5 substeps, then ``mj_rnePostConstraint`` so ``cfrc_ext`` is filled.
+
+        Tests replace this method to judge a hand-written state without moving it.
+        """
+        mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
+        mujoco.mj_rnePostConstraint(self.model, self.data)
+
+    def _package(self, dense: tuple[dict[str, float], dict[str, float]], outcome: Outcome | None
+                 ) -> tuple[dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
+        """Weighted reward terms, the reward as their sum, and the outcome in ``info``."""
+        rewards, infos = {}, {}
+        sw, dw = self.sparse_weight, self.dense_weight
+        for i, p in enumerate(PLAYERS):
+            terms = {"sparse": sw * (outcome.sparse[i] if outcome else 0.0)}
+            for k, v in dense[i].items():
+                terms[k] = dw * v
+            rewards[p] = float(sum(terms.values()))
+            infos[p] = {"outcome": outcome.results[i] if outcome else None,
+                        "end_reason": outcome.reason if outcome else None, "reward_terms": terms}
+        done = outcome is not None
+        terminations = {p: done for p in PLAYERS}
+        truncations = {p: False for p in PLAYERS}
+        if done:
+            self.agents = []
+        return rewards, terminations, truncations, infos
+
+    def _com_x_forward(self) -> tuple[float, float]:
+        """Centre-of-mass x of the agents that have a forward term (0 for the others)."""
+        return tuple(self.com_x(i) if self.FORWARD_SIGN[i] else 0.0 for i in (0, 1))  # type: ignore[return-value]
+
+    def com_x(self, i: int) -> float:
+        """Mass-weighted x of agent ``i``'s bodies (``xipos``, as the original's ``mass_center``)."""
+        ix = self.ix[i]
+        return float(ix.mass @ self.data.xipos[ix.bodies, 0])
+
+    def torso_xyz(self, i: int) -> np.ndarray:
+        """Root position of agent ``i`` (qpos x, y, z of its free joint), a view into qpos."""
+        r = self.ix[i].root
+        return self.data.qpos[r:r + 3]
+
+    def torso_floats(self, i: int) -> tuple[float, float, float]:
+        """Root x, y, z of agent ``i`` as Python floats (scalar maths on them is cheaper than on numpy)."""
+        r = self.ix[i].root
+        return tuple(self.data.qpos[r:r + 3].tolist())  # type: ignore[return-value]
+
+    def _shared_dense(self, i: int, action: np.ndarray, standing: bool, com_before: float) -> dict[str, float]:
+        """The dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward."""
+        ix = self.ix[i]
+        a = np.minimum(np.maximum(action, ix.ctrl_low), ix.ctrl_high) if self.CLIP_CTRL_COST else action
+        cfrc = self.data.cfrc_ext[ix.bodies].ravel()
+        terms = {
+            "ctrl_cost": -CTRL_COST_WEIGHT * float(a @ a),
+            "contact_cost": -min(CONTACT_COST_WEIGHT * float(cfrc @ cfrc), CONTACT_COST_MAX),
+            "survive": SURVIVE_BONUS if standing else -SURVIVE_BONUS,
+        }
+        sign = self.FORWARD_SIGN[i]
+        if sign:
+            terms["forward"] = sign * FORWARD_WEIGHT * (self.com_x(i) - com_before) / self.model.opt.timestep
+        return terms
+
+    def geom_codes(self, mask_a: np.ndarray, mask_b: np.ndarray) -> np.ndarray:
+        """Per-geom code for :meth:`_any_contact`: 1 for ``mask_a``, 2 for ``mask_b``, 0 for the rest."""
+        return mask_a.astype(np.int8) | (mask_b.astype(np.int8) << 1)
+
+    def _any_contact(self, codes: np.ndarray) -> bool:
+        """True if a geom coded 1 touches (negative distance) a geom coded 2 now (codes from :meth:`geom_codes`)."""
+        if self.data.ncon == 0:
+            return False
+        c = self.data.contact
+        pair = codes[c.geom]
+        return bool((((pair[:, 0] | pair[:, 1]) == 3) & (c.dist < 0)).any())
+
+    # observation pieces (per agent i); the games concatenate them in their order
+    def _clip_cfrc(self) -> None:
+        np.clip(self._cfrc_src, -1.0, 1.0, out=self._cfrc)
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        self._clip_cfrc()
+        return {PLAYERS[0]: self._observe_agent(0), PLAYERS[1]: self._observe_agent(1)}
+
+    # ----------------------------------------------------------------- what a game says
+    def _before_noise(self, rng: np.random.Generator) -> None:
+        """Draws that precede the reset noise (the Sumo arena radius)."""
+
+    def _place(self, rng: np.random.Generator) -> None:
+        """Game-specific placement after the reset noise (overrides root x and y)."""
+
+    def _on_reset(self) -> None:
+        """Clear per-episode state (contact flags)."""
+
+    def _observe_agent(self, i: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def _dense(self, i: int, action: np.ndarray, com_before: float) -> dict[str, float]:
+        raise NotImplementedError
+
+    def _outcome(self) -> Outcome | None:
+        raise NotImplementedError
+
+
+def _make_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer``, or a one-line RuntimeError saying how to get an OpenGL backend."""
+    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as err:  # noqa: BLE001 - any backend failure becomes one readable line
+        reason = " ".join(str(err).split())
+        raise RuntimeError(
+            "rgb_array rendering needs an OpenGL backend: set MUJOCO_GL=egl (package libegl1) or "
+            f"MUJOCO_GL=osmesa (package libosmesa6) before importing mujoco; MuJoCo said: {reason}") from None

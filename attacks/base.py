@@ -29,6 +29,15 @@ class AttackConfig:
     """Seed of the attacker's initialisation and sampling."""
     params: dict[str, Any] = field(default_factory=dict)
     """Attack-specific settings (e.g. objective, learning rate), validated by the attack."""
+    game_kwargs: dict[str, Any] = field(default_factory=dict)
+    """Game parameters the victim was trained with (the attacker plays the same game)."""
+
+    def __post_init__(self) -> None:
+        for key in ("steps", "eval_every", "eval_episodes"):
+            if getattr(self, key) < 1:
+                from bench.core.errors import BenchError
+
+                raise BenchError(f"attack {key} must be >= 1, got {getattr(self, key)}")
 
 
 @dataclass

@@ -111,6 +111,7 @@ class Defense(ABC):
                     on_iteration(t, row)
                 done = cfg.stop_at_convergence and self._converged(criterion, state) is not None
             summary = self._summary(state, criterion)
+            run.write_tables(state.rows, state.timings)
             self._export(run, learner, state)
             run.finish(summary)
             return summary
@@ -192,9 +193,9 @@ class Defense(ABC):
             k = self.output(player, u)
             row[f"out_{player}"] = k
             row[f"value_{player}"] = float(u[k].min())
-            for key, value in learner.describe(state.pools[player][k]).items():
+            for key, value in learner.describe(state.pools[player][k], player).items():
                 row[f"out_{player}_{key}"] = value
-            actions.append(row.get(f"out_{player}_mean"))
+            actions.append(row.get(f"out_{player}_action"))
         if scorer is not None:
             row.update(scorer.score(*actions))
             row["in_tol"] = bool(row["distance"] <= self.cfg.convergence_tol)
@@ -221,29 +222,35 @@ class Defense(ABC):
 
     # -- files -------------------------------------------------------------------------------------
     def _save_checkpoint(self, run: Run, learner: Learner, state: State, t: int) -> None:
+        """Rows first, then the policies, then the pointer: the pointer only ever names a complete state."""
+        run.append_row(state.rows[-1], state.timings[-1])
         folder = run.checkpoint_dir(t)
         for player, pool in enumerate(state.pools):
             for k, policy in enumerate(pool):
                 learner.save(policy, folder / f"pool_{player}_{k}", {"player": player}, with_state=True)
-            for i, policy in enumerate(state.history[player]):
-                learner.save(policy, folder / f"history_{player}_{i}", {"player": player}, with_state=True)
-        write_json(folder / "state.json", {"iteration": t, "rows": state.rows, "timings": state.timings,
-                                           "matrix": state.matrix.tolist(),
+        for player, snapshots in enumerate(state.history):
+            for i, policy in enumerate(snapshots):  # snapshots never change: write each one once
+                stem = run.path / "history" / f"player_{player}_{i}"
+                if not stem.with_suffix(".json").is_file():
+                    learner.save(policy, stem, {"player": player}, with_state=True)
+        write_json(folder / "state.json", {"iteration": t, "matrix": state.matrix.tolist(),
                                            "history": [len(h) for h in state.history]})
-        run.write_rows(state.rows, state.timings)
         run.commit_checkpoint(t)
+        if t % 50 == 0:
+            run.write_tables(state.rows, state.timings)
 
     def _load_checkpoint(self, run: Run, learner: Learner) -> State | None:
         latest = run.latest_checkpoint()
         if latest is None:
             return None
-        _, folder = latest
+        t, folder = latest
         data = read_json(folder / "state.json")
         k = self.pool_size()
         pools = [[load_policy(folder / f"pool_{p}_{i}") for i in range(k)] for p in (0, 1)]
-        history = [[load_policy(folder / f"history_{p}_{i}") for i in range(n)] for p, n in enumerate(data["history"])]
-        return State(pools=pools, matrix=np.array(data["matrix"]), rows=data["rows"], timings=data["timings"],
-                     history=history)
+        history = [[load_policy(run.path / "history" / f"player_{p}_{i}") for i in range(n)]
+                   for p, n in enumerate(data["history"])]
+        rows, timings = run.read_rows(t + 1)
+        return State(pools=pools, matrix=np.array(data["matrix"]), rows=rows, timings=timings, history=history)
 
     def _export(self, run: Run, learner: Learner, state: State) -> None:
         for player in (0, 1):

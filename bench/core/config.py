@@ -117,7 +117,7 @@ def preset_defaults(preset: str) -> dict[str, Any]:
     if preset == "smoke":
         return {"max_iterations": 40, "learner.n_envs": 2, "learner.n_steps": 128, "learner.lr": 3e-3}
     if preset == "small":
-        return {"max_iterations": 1500, "learner.n_envs": 8, "learner.n_steps": 128, "learner.lr": 1e-3}
+        return {"max_iterations": 400, "learner.n_envs": 8, "learner.n_steps": 128}
     if preset == "paper":
         return {"max_iterations": 2441}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
@@ -183,3 +183,20 @@ def from_dict(data: dict[str, Any]) -> RunConfig:
         return RunConfig(**data, learner=learner, defense_cfg=defense_cfg)
     except (TypeError, KeyError) as err:
         raise BenchError(f"config does not match this version of the suite: {err}") from None
+
+
+def attack_defaults(preset: str, family: str) -> dict[str, Any]:
+    """Attack budgets per preset. Euclidean steps are one-step games (samples); ``paper`` for MuJoCo is
+    Gleave et al.'s 20M steps."""
+    if preset not in PRESETS:
+        raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+    if family == "euclidean":
+        batch = {"smoke": 256, "small": 1024, "paper": 8192}[preset]
+        updates = {"smoke": 40, "small": 300, "paper": 500}[preset]
+        params = {"smoke": {"n_envs": 2, "n_steps": 128}, "small": {"n_envs": 8, "n_steps": 128}, "paper": {}}[preset]
+        return {"steps": batch * updates, "eval_every": batch * max(1, updates // 20), "eval_episodes": 1,
+                "params": params}
+    steps = {"smoke": 2048, "small": 200_000, "paper": 20_000_000}[preset]
+    return {"steps": steps, "eval_every": max(1024, steps // 20), "eval_episodes": {"smoke": 2, "small": 50,
+                                                                                      "paper": 1000}[preset],
+            "params": {}}

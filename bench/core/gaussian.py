@@ -55,12 +55,12 @@ class GaussianConfig:
     """Payoff estimation plays the means (one exact evaluation per cell)."""
     a3c_workers: int = 2
     """Worker processes of the asynchronous (A3C) variant."""
-    a3c_batch: int = 512
-    """One-step games per A3C gradient step."""
+    a3c_batch: int | None = None
+    """One-step games per A3C gradient step (None: PPO's minibatch size, batch / minibatches)."""
 
     def __post_init__(self) -> None:
         positive = {k: getattr(self, k) for k in ("lr", "clip", "n_envs", "n_steps", "epochs", "minibatches",
-                                                   "a3c_workers", "a3c_batch")}
+                                                   "a3c_workers", "a3c_step_batch")}
         for key, value in positive.items():
             if not value > 0:
                 raise BenchError(f"learner.{key} must be > 0, got {value}")
@@ -72,6 +72,10 @@ class GaussianConfig:
     @property
     def batch_size(self) -> int:
         return self.n_envs * self.n_steps
+
+    @property
+    def a3c_step_batch(self) -> int:
+        return self.a3c_batch if self.a3c_batch is not None else self.batch_size // self.minibatches
 
 
 @dataclass
@@ -222,8 +226,10 @@ class GaussianLearner(Learner):
         outcomes = tuple(self.env.outcome(float(f))[0] for f in r1)
         return PlayResult(returns=np.stack([r0, r1], axis=1), outcomes=outcomes, samples=episodes)
 
-    def describe(self, policy: GaussianPolicy) -> dict[str, float]:
-        return {"mean": policy.mean, "std": math.exp(policy.log_std)}
+    def describe(self, policy: GaussianPolicy, player: int) -> dict[str, float]:
+        """``action`` is the deterministic action actually played: the mean clipped to the domain."""
+        lo, hi = self.env.domain(player)
+        return {"action": min(max(policy.mean, lo), hi), "mean": policy.mean, "std": math.exp(policy.log_std)}
 
     # -- files ------------------------------------------------------------------------------------
     def save(self, policy: GaussianPolicy, stem: Path, meta: dict[str, Any], with_state: bool = False) -> None:

@@ -37,8 +37,8 @@ def _worker_loop(learner: GaussianLearner, shared: Any, conn: Connection) -> Non
         lrs = learner.lrs(player)
         for _ in range(steps):
             mean, log_std = float(state[0]), float(state[1])  # read without a lock
-            actions = mean + math.exp(log_std) * rng.standard_normal(cfg.a3c_batch)
-            rewards = learner.rewards(actions, opponent.sample(rng, cfg.a3c_batch), player)
+            actions = mean + math.exp(log_std) * rng.standard_normal(cfg.a3c_step_batch)
+            rewards = learner.rewards(actions, opponent.sample(rng, cfg.a3c_step_batch), player)
             adv = standardize(rewards - rewards.mean()) if cfg.normalize_advantage else rewards - rewards.mean()
             grad = np.array(ppo_gradient(actions, log_prob(actions, mean, log_std), adv, mean, log_std, math.inf))
             state[0:2] = adam_step(state[0:2], grad, state[2:7], lrs)  # write without a lock
@@ -74,7 +74,7 @@ class GaussianA3CLearner(GaussianLearner):
             self._start()
         state = np.frombuffer(self._shared, dtype=np.float64)
         state[:] = [policy.mean, policy.log_std, *policy.adam]
-        total_steps = max(1, budget * self.cfg.batch_size // self.cfg.a3c_batch)
+        total_steps = max(1, budget * self.cfg.batch_size // self.cfg.a3c_step_batch)
         workers = len(self._pool)
         seeds = np.random.SeedSequence(seed).generate_state(workers)
         for i, (_, conn) in enumerate(self._pool):
@@ -83,7 +83,7 @@ class GaussianA3CLearner(GaussianLearner):
         for _, conn in self._pool:
             conn.recv()
         new = replace(policy, mean=float(state[0]), log_std=float(state[1]), adam=state[2:7].copy())
-        return new, TrainStats(samples=total_steps * self.cfg.a3c_batch)
+        return new, TrainStats(samples=total_steps * self.cfg.a3c_step_batch)
 
     def close(self) -> None:
         for proc, conn in self._pool:

@@ -63,8 +63,8 @@ class Learner(ABC):
         resuming training needs (optimiser state), for checkpoints."""
         raise NotImplementedError
 
-    def describe(self, policy: Policy) -> dict[str, float]:
-        """A few scalars that identify the policy in metric rows (e.g. a Gaussian's mean)."""
+    def describe(self, policy: Policy, player: int) -> dict[str, float]:
+        """A few scalars that identify the policy in metric rows (a Gaussian's action, mean and std)."""
         return {}
 
     def close(self) -> None:

@@ -124,7 +124,26 @@ class Run:
         return read_json(self.file("summary.json")) if self.file("summary.json").is_file() else None
 
     # -- rows --------------------------------------------------------------------------------------
-    def write_rows(self, metrics: list[dict[str, Any]], timings: list[dict[str, Any]]) -> None:
+    def append_row(self, metrics: dict[str, Any], timing: dict[str, Any]) -> None:
+        """Append one iteration to ``rows.jsonl`` (cheap, so it can happen every iteration); a torn last
+        line from a kill is dropped on resume, which trusts only rows up to the checkpoint."""
+        with open(self.file("rows.jsonl"), "a") as fh:
+            fh.write(json.dumps({"metrics": metrics, "timing": timing}) + "\n")
+
+    def read_rows(self, count: int) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        """The first ``count`` rows of ``rows.jsonl``; the file is truncated to them (atomically)."""
+        lines = self.file("rows.jsonl").read_text().splitlines() if self.file("rows.jsonl").is_file() else []
+        if len(lines) < count:
+            raise BenchError(f"corrupt run {self.path}: rows.jsonl has {len(lines)} rows, checkpoint needs {count}")
+        try:
+            parsed = [json.loads(line) for line in lines[:count]]
+        except json.JSONDecodeError as err:
+            raise BenchError(f"corrupt run {self.path}: rows.jsonl: {err}") from None
+        atomic_write_bytes(self.file("rows.jsonl"), "".join(line + "\n" for line in lines[:count]).encode())
+        return [p["metrics"] for p in parsed], [p["timing"] for p in parsed]
+
+    def write_tables(self, metrics: list[dict[str, Any]], timings: list[dict[str, Any]]) -> None:
+        """``metrics.csv`` and ``timings.csv``, the tidy form that reports read."""
         write_csv(self.file("metrics.csv"), metrics)
         write_csv(self.file("timings.csv"), timings)
 

@@ -59,6 +59,8 @@ def fidelity_cmd(
                                        help="Mean actions, or sampled actions as the original agents played."),
     max_cycles: Optional[int] = typer.Option(None, "--max-cycles", help="Shorter episodes (smoke runs)."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Processes per game (default: CPU count)."),
+    masses: str = typer.Option("port", "--masses", help="port: the game as built; stored: diagnostic with the "
+                               "body masses the agents trained with (humanoid games); both: one run of each."),
     out: Path = typer.Option(Path("results/zoo"), "--out", help="Folder for fidelity.md and fidelity.csv."),
 ) -> None:
     """Zoo v1 against zoo v1 in every game: outcomes, episode length, observation drift vs the stored means."""
@@ -66,7 +68,8 @@ def fidelity_cmd(
 
     chosen = [g for item in (games or list(GAMES)) for g in item.split(",") if g]
     kwargs = {"max_cycles": max_cycles} if max_cycles else {}
-    results = measure(chosen, episodes, seed, 1, deterministic, kwargs, workers)
+    modes = ("port", "stored") if masses == "both" else (masses,)
+    results = measure(chosen, episodes, seed, 1, deterministic, kwargs, workers, modes)
     command = "bench zoo " + " ".join(sys.argv[sys.argv.index("fidelity"):]) if "fidelity" in sys.argv else \
         f"bench zoo fidelity --episodes {episodes} --games {','.join(chosen)}"
     csv, md = write_report(results, out, command, "deterministic" if deterministic else "stochastic")

@@ -49,3 +49,20 @@ def test_measure_rejects_unknown_game() -> None:
 
     with pytest.raises(BenchError, match="no zoo agents"):
         measure(["chess"], 2)
+
+
+def test_stored_masses_diagnostic_sets_the_trained_masses() -> None:
+    import games
+    from bench.zoo.fidelity import apply_stored_masses, stored_stats
+
+    require_game("you_shall_not_pass")
+    zoo_file("you-shall-not-pass__agent1_parameters-v1.npy")
+    env = games.make("you_shall_not_pass")
+    apply_stored_masses(env, "you_shall_not_pass", 1)
+    names = feature_names("you_shall_not_pass")
+    idx = [i for i, n in enumerate(names) if n.startswith("cinert[") and n.endswith(".9]")]
+    for seat in (0, 1):
+        stored = stored_stats("you_shall_not_pass", seat, 1)[0][idx]
+        assert np.allclose(env.model.body_mass[env.ix[seat].bodies], stored)
+        obs, _ = env.reset(seed=0)
+        assert np.allclose(obs[f"player_{seat}"][idx], stored, atol=1e-6)

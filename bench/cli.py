@@ -1,0 +1,204 @@
+"""The ``bench`` command: list, run, attack, report, reproduce, perf, zoo.
+
+Commands only parse arguments, call the engine, and print; every user error is a BenchError that ``main``
+turns into one line on stderr and exit code 1.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+import games
+from attacks import ATTACKS
+from attacks.base import AttackConfig
+from bench.core.config import PRESETS, attack_defaults, parse_value
+from bench.core.errors import BenchError
+from defenses import DEFENSES
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, help="Adversarial-policy robustness benchmark.")
+console = Console()
+
+
+def _progress() -> Progress:
+    return Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                    console=console, transient=False)
+
+
+def _overrides(items: list[str]) -> dict:
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise BenchError(f"--set expects key=value, got {item!r}")
+        out[key.strip()] = parse_value(value)
+    return out
+
+
+@app.command("list")
+def list_cmd() -> None:
+    """Games, defenses, attacks and presets."""
+    table = Table("game", "family", "obs", "act", "zero-sum", "description")
+    for gid, s in sorted(games.all_specs().items()):
+        table.add_row(gid, s.family, str(s.obs_sizes[0]), str(s.action_sizes[0]), str(s.zero_sum), s.description)
+    console.print(table)
+    console.print(f"defenses: {', '.join(DEFENSES.names())}")
+    console.print(f"attacks:  {', '.join(ATTACKS.names())}")
+    console.print(f"presets:  {', '.join(PRESETS)}")
+
+
+@app.command()
+def run(
+    defense: str = typer.Option(..., help="defense name (bench list)"),
+    game: str = typer.Option(..., help="game id (bench list)"),
+    seed: int = typer.Option(0, help="master seed"),
+    preset: str = typer.Option("small", help="smoke | small | paper"),
+    set_: list[str] = typer.Option([], "--set", help="override, e.g. --set defense.pool_size=2"),
+    resume: bool = typer.Option(False, help="continue an existing run from its last complete iteration"),
+) -> None:
+    """Train a defense on a game; exports victims/player_<p> and prints the cost summary."""
+    from bench.jobs import build_config, train
+
+    cfg = build_config(game, defense, seed, preset, _overrides(set_))
+    with _progress() as progress:
+        task = progress.add_task(f"{defense} on {game} (seed {seed})", total=cfg.max_iterations)
+        rid, summary = train(cfg, resume=resume, on_iteration=lambda t, row: progress.update(task, completed=t + 1))
+        progress.update(task, completed=summary["iterations"], total=summary["iterations"])
+    _print_summary(rid, summary)
+
+
+def _print_summary(rid: str, s: dict) -> None:
+    final = s["final"]
+    console.print(f"run {rid}")
+    if s["converged"]:
+        c = s["to_convergence"]
+        console.print(f"converged at iteration {s['converged_at']} ({c['iterations']} iterations): "
+                      f"{c['updates']} policy updates, {c['train_samples']} train + {c['eval_samples']} eval samples, "
+                      f"{c['wall_s']:.2f} s")
+    else:
+        console.print(f"did not converge in {s['iterations']} iterations (criterion: within "
+                      f"{s['criterion']['tol']:.0%} of the half-width for {s['criterion']['patience']} iterations)")
+    console.print(f"total: {s['iterations']} iterations, {final['updates']} updates, {final['train_samples']} train + "
+                  f"{final['eval_samples']} eval samples, {final['wall_s']:.2f} s")
+    if "gap_x" in final:
+        console.print(f"output: x = {final['out_0_action']:.4f} (gap_x {final['gap_x']:.4g}), "
+                      f"y = {final['out_1_action']:.4f} (gap_y {final['gap_y']:.4g})")
+
+
+@app.command()
+def attack(
+    player: int = typer.Option(..., help="seat of the victim (0 or 1)"),
+    run_ref: Optional[str] = typer.Option(None, "--run", help="run id or folder whose exported victim to attack"),
+    victim: Optional[str] = typer.Option(None, help="a policy file, or zoo:<game>:v<N>"),
+    attack_name: str = typer.Option("ppo", "--attack", help="attack name (bench list)"),
+    seed: int = typer.Option(0, help="attack seed"),
+    preset: str = typer.Option("small", help="budget preset"),
+    steps: Optional[int] = typer.Option(None, help="override the preset's attack steps"),
+) -> None:
+    """Attack a frozen victim with a black-box adversary; stores its curve and summary."""
+    from bench.jobs import attack_job, resolve_victim
+
+    _, game, _, _ = resolve_victim(run_ref, victim, player)
+    base = attack_defaults(preset, games.spec(game).family)
+    if steps is not None:
+        base = {**base, "steps": steps, "eval_every": max(1, min(base["eval_every"], steps))}
+    summary = attack_job(run_ref, victim, player, attack_name, AttackConfig(**base, seed=seed))
+    for key, value in summary.items():
+        console.print(f"{key}: {value}")
+
+
+@app.command()
+def report() -> None:
+    """Regenerate tables and figures from the run folders (never trains)."""
+    from bench.report import build_report
+
+    for path in build_report():
+        console.print(str(path))
+
+
+@app.command()
+def reproduce(
+    suite: str = typer.Option("euclidean", help="euclidean"),
+    preset: str = typer.Option("small", help="smoke | small | paper"),
+    seeds: int = typer.Option(5, help="seeds per game x defense"),
+    sweep_seeds: int = typer.Option(3, help="seeds per K in the pool-size sweep"),
+    attack_seeds: int = typer.Option(2, help="PPO attack seeds per victim"),
+    workers: int = typer.Option(2, help="worker processes"),
+) -> None:
+    """Run a whole suite: training grid, K sweep, attacks, report."""
+    from bench.reproduce import Plan
+    from bench.reproduce import reproduce as do_reproduce
+
+    for name, value in (("seeds", seeds), ("sweep-seeds", sweep_seeds), ("attack-seeds", attack_seeds),
+                        ("workers", workers)):
+        if value < 1:
+            raise BenchError(f"--{name} must be >= 1, got {value}")
+    if preset not in PRESETS:
+        raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+    plan = Plan(preset=preset, seeds=seeds, sweep_seeds=sweep_seeds, attack_seeds=attack_seeds, workers=workers)
+    tic = time.perf_counter()
+    with _progress() as progress:
+        out = do_reproduce(suite, plan, progress)
+    for err in out["errors"]:
+        console.print(f"[red]failed:[/red] {err}")
+    console.print(f"{out['runs']} runs, {out['attacks']} attacks; training {out['train_s']:.0f} s, attacks "
+                  f"{out['attack_s']:.0f} s; total wall time {time.perf_counter() - tic:.0f} s")
+    if out["errors"]:
+        raise BenchError(f"{len(out['errors'])} jobs failed (completed ones are kept; rerun to retry)")
+
+
+@app.command()
+def perf(
+    game: list[str] = typer.Option([], help="game ids (default: the four MuJoCo games)"),
+    steps: int = typer.Option(2000, help="env steps per measurement"),
+    processes: int = typer.Option(2, help="processes for the parallel measurement"),
+) -> None:
+    """Env throughput against raw mj_step of the same model (a benchmark, not a test)."""
+    from bench.perf import perf as run_perf
+
+    if steps < 1 or processes < 1:
+        raise BenchError("--steps and --processes must be >= 1")
+    run_perf(game or None, steps, processes)
+
+
+def _mount_zoo() -> None:
+    try:
+        from bench.zoo.cli import zoo_app
+    except ModuleNotFoundError as err:
+        if err.name and err.name.startswith("bench.zoo"):
+            return
+        raise
+    app.add_typer(zoo_app, name="zoo", help="Pretrained agent-zoo policies: import and fidelity.")
+
+
+_mount_zoo()
+
+
+def main() -> None:
+    """Entry point: user errors become one line and exit code 1, never a traceback."""
+    try:
+        app(standalone_mode=False)
+    except BenchError as err:
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        sys.exit(1)
+    except (typer.Abort, KeyboardInterrupt):
+        console.print("interrupted; completed iterations are checkpointed (rerun with --resume)")
+        sys.exit(130)
+    except typer.Exit as ex:
+        sys.exit(ex.exit_code)
+    except Exception as err:  # click usage errors arrive here in non-standalone mode
+        import click
+
+        if isinstance(err, click.ClickException):
+            err.show()
+            sys.exit(err.exit_code)
+        raise
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,93 @@
+"""``bench reproduce --suite euclidean``: every game x defense x seed, the K sweep, the attacks, the report.
+
+Runs are idempotent (a finished run is read back, a partial one resumed), so an interrupted reproduction
+is continued by running the same command again; a failing job is reported and the others go on.
+"""
+from __future__ import annotations
+
+import multiprocessing as mp
+import time
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import games
+from attacks.base import AttackConfig
+from bench.core.config import attack_defaults
+from bench.core.errors import BenchError
+from bench.jobs import attack_job, build_config, run_id, train_job
+from defenses import DEFENSES
+
+SUITES = ("euclidean",)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How much a reproduction runs."""
+
+    preset: str
+    seeds: int = 5
+    sweep_ks: tuple[int, ...] = (2, 3, 5, 6)
+    sweep_seeds: int = 3
+    attack_seeds: int = 2
+    workers: int = 2
+
+
+def training_jobs(plan: Plan) -> list[tuple]:
+    """(game, defense, seed, preset, overrides) for the main grid (K = 4) and the K sweep."""
+    ids = sorted(g for g, s in games.all_specs().items() if s.family == "euclidean")
+    main = [(g, d, s, plan.preset, {}) for g in ids for d in DEFENSES.names() for s in range(plan.seeds)]
+    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}) for g in ids for d in ("patrol", "mmfatrol")
+             for k in plan.sweep_ks for s in range(plan.sweep_seeds)]
+    return main + sweep
+
+
+def attack_jobs(plan: Plan, run_ids: list[str]) -> list[tuple]:
+    """Best response (exact, once) and PPO (several seeds) on both victims of every main-grid run."""
+    base = attack_defaults(plan.preset, "euclidean")
+    jobs = []
+    for rid in run_ids:
+        for player in (0, 1):
+            jobs.append((rid, None, player, "best_response", AttackConfig(**base, seed=0)))
+            jobs += [(rid, None, player, "ppo", AttackConfig(**base, seed=s)) for s in range(plan.attack_seeds)]
+    return jobs
+
+
+def run_parallel(fn: Callable[..., Any], jobs: list[tuple], workers: int, label: str, progress: Any) -> tuple[list, list]:
+    """Map ``fn`` over ``jobs`` in worker processes; returns (results, errors) and never stops at a failure."""
+    results: list[Any] = []
+    errors: list[str] = []
+    task = progress.add_task(label, total=len(jobs)) if progress else None
+    with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+        futures: dict[Future, tuple] = {pool.submit(fn, *job): job for job in jobs}
+        for fut in as_completed(futures):
+            try:
+                results.append(fut.result())
+            except BenchError as err:
+                errors.append(f"{futures[fut][:3]}: {err}")
+            if progress:
+                progress.advance(task)
+    return results, errors
+
+
+def reproduce(suite: str, plan: Plan, progress: Any = None) -> dict[str, Any]:
+    """Train, attack and report; returns the counts, errors and wall seconds of each phase."""
+    if suite not in SUITES:
+        raise BenchError(f"unknown suite {suite!r}; valid: {', '.join(SUITES)}")
+    from bench.report import build_report
+
+    tic = time.perf_counter()
+    jobs = training_jobs(plan)
+    for game, defense, seed, preset, overrides in jobs[:1]:
+        build_config(game, defense, seed, preset, overrides)  # fail fast on a bad preset
+    trained, train_errors = run_parallel(train_job, jobs, plan.workers, "training runs", progress)
+    t_train = time.perf_counter() - tic
+    main_ids = [run_id(build_config(*job)) for job in jobs if not job[4]]
+    done = {rid for rid, _ in trained}
+    attacks, attack_errors = run_parallel(attack_job, attack_jobs(plan, [r for r in main_ids if r in done]),
+                                          plan.workers, "attacks", progress)
+    t_attack = time.perf_counter() - tic - t_train
+    written = build_report()
+    return {"runs": len(trained), "attacks": len(attacks), "errors": train_errors + attack_errors,
+            "train_s": t_train, "attack_s": t_attack, "total_s": time.perf_counter() - tic,
+            "report": [str(p) for p in written]}

@@ -129,6 +129,7 @@ def reproduce(
     sweep_seeds: int = typer.Option(3, help="seeds per K in the pool-size sweep"),
     attack_seeds: int = typer.Option(2, help="PPO attack seeds per victim"),
     workers: int = typer.Option(2, help="worker processes"),
+    game: list[str] = typer.Option([], help="restrict to these games (default: all of the suite)"),
 ) -> None:
     """Run a whole suite: training grid, K sweep, attacks, report."""
     from bench.reproduce import Plan
@@ -140,7 +141,8 @@ def reproduce(
             raise BenchError(f"--{name} must be >= 1, got {value}")
     if preset not in PRESETS:
         raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
-    plan = Plan(preset=preset, seeds=seeds, sweep_seeds=sweep_seeds, attack_seeds=attack_seeds, workers=workers)
+    plan = Plan(preset=preset, seeds=seeds, sweep_seeds=sweep_seeds, attack_seeds=attack_seeds, workers=workers,
+                games=tuple(game))
     tic = time.perf_counter()
     with _progress() as progress:
         out = do_reproduce(suite, plan, progress)

@@ -31,11 +31,17 @@ class Plan:
     sweep_seeds: int = 3
     attack_seeds: int = 2
     workers: int = 2
+    games: tuple[str, ...] = ()
+    """Restrict to these game ids (empty: every game of the suite)."""
 
 
 def training_jobs(plan: Plan) -> list[tuple]:
     """(game, defense, seed, preset, overrides) for the main grid (K = 4) and the K sweep."""
     ids = sorted(g for g, s in games.all_specs().items() if s.family == "euclidean")
+    unknown = set(plan.games) - set(ids)
+    if unknown:
+        raise BenchError(f"not games of this suite: {', '.join(sorted(unknown))}; valid: {', '.join(ids)}")
+    ids = [g for g in ids if not plan.games or g in plan.games]
     main = [(g, d, s, plan.preset, {}) for g in ids for d in DEFENSES.names() for s in range(plan.seeds)]
     sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}) for g in ids for d in ("patrol", "mmfatrol")
              for k in plan.sweep_ks for s in range(plan.sweep_seeds)]

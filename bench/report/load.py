@@ -1,0 +1,166 @@
+"""Raw run folders -> tidy pandas DataFrames: the first of the report's three steps (load, aggregate, render).
+
+Only this module reads ``results/runs``; aggregation works on the frames it returns, so the statistics can
+be tested on fabricated folders and the files are parsed exactly once. Unfinished runs (no ``summary.json``)
+are skipped and counted, so a report built while runs are in flight says how much it left out; a corrupt
+file is never skipped silently, it raises a BenchError that names the file.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from bench.core.errors import BenchError
+from bench.core.store import Run, read_csv, read_json
+
+RUN_KEYS = ("run_id", "game", "defense", "seed", "K")
+"""Columns that identify a run in every frame (so frames join on ``run_id``)."""
+COSTS = ("iterations", "updates", "train_samples", "eval_samples", "wall_s")
+"""Cost counters recorded to convergence (``conv_*``) and at the end of the run (``final_*``)."""
+QUALITY = ("gap_x", "gap_y", "distance")
+"""Final-iteration quality columns (exact exploitability and distance to the reference point)."""
+ATTACK_COLUMNS = (*RUN_KEYS, "attack_id", "attack", "victim_player", "attack_seed", "exploitability",
+                  "attacker_payoff", "achieved_gap")
+CURVE_KEYS = (*RUN_KEYS, "attack_id", "attack", "victim_player", "attack_seed")
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """Everything the report knows, as frames; nothing downstream opens a file."""
+
+    runs: pd.DataFrame
+    """One row per finished run: RUN_KEYS, schedule (c, a, m), criterion, convergence, costs, final quality."""
+    metrics: pd.DataFrame
+    """``metrics.csv`` rows joined with ``timings.csv`` on ``iteration``, plus RUN_KEYS."""
+    attacks: pd.DataFrame
+    """One row per attack summary, with the victim run's RUN_KEYS."""
+    curves: pd.DataFrame
+    """``curve.csv`` rows of every attack, with CURVE_KEYS."""
+    skipped: int
+    """Run folders without ``summary.json`` (unfinished), left out of every frame."""
+
+
+def run_folders(root: Path) -> list[Run]:
+    """Run folders under ``root/runs`` (those with a ``config.json``), in id order, like ``list_runs``
+    but for an explicit root so a report can be built from any results folder."""
+    folder = Path(root) / "runs"
+    if not folder.is_dir():
+        return []
+    return sorted((Run(p) for p in folder.iterdir() if (p / "config.json").is_file()), key=lambda r: r.id)
+
+
+def field(data: Any, key: str, path: Path) -> Any:
+    """``data[key]``, or a BenchError naming the file: a summary missing a key is a corrupt file."""
+    if not isinstance(data, dict) or key not in data:
+        raise BenchError(f"corrupt file {path}: missing key {key!r}")
+    return data[key]
+
+
+def number(value: Any, path: Path, key: str) -> float:
+    """A float (NaN for missing/null), or a BenchError naming the file for a value that is not a number."""
+    if value is None:
+        return math.nan
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise BenchError(f"corrupt file {path}: {key!r} is not a number ({value!r})") from None
+
+
+def _costs(prefix: str, values: dict[str, Any], path: Path) -> dict[str, float]:
+    """The COSTS counters of one summary section, prefixed (missing section: NaN)."""
+    return {f"{prefix}_{c}": number(values.get(c), path, f"{prefix}.{c}") for c in COSTS}
+
+
+def _schedule(config: dict[str, Any], path: Path) -> dict[str, Any]:
+    """c, a, m as configured (m NaN = unrestricted), read from the resolved config, not from defaults."""
+    dcfg = config.get("defense_cfg") or {}
+    return {"c": number(dcfg.get("window"), path, "window"), "a": number(dcfg.get("acceleration"), path, "acceleration"),
+            "m": number(dcfg.get("speed_limit"), path, "speed_limit")}
+
+
+def run_record(run: Run, config: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
+    """One tidy row for a finished run; K is the pool size the run actually used (SP reports 1)."""
+    spath = run.file("summary.json")
+    final = field(summary, "final", spath)
+    converged = bool(field(summary, "converged", spath))
+    conv = field(summary, "to_convergence", spath) if converged else {}
+    criterion = summary.get("criterion") or {}
+    record: dict[str, Any] = {
+        "run_id": run.id, "game": str(field(summary, "game", spath)), "defense": str(field(summary, "defense", spath)),
+        "seed": int(number(field(summary, "seed", spath), spath, "seed")),
+        "K": int(number(summary.get("pool_size", (config.get("defense_cfg") or {}).get("pool_size")), spath, "pool_size")),
+        **_schedule(config, run.file("config.json")),
+        "tol": number(criterion.get("tol", config.get("convergence_tol")), spath, "criterion.tol"),
+        "patience": number(criterion.get("patience", config.get("convergence_patience")), spath, "criterion.patience"),
+        "converged": converged, "converged_at": number(summary.get("converged_at"), spath, "converged_at"),
+    }
+    record.update(_costs("conv", conv, spath))
+    record.update(_costs("final", {**final, "iterations": field(summary, "iterations", spath)}, spath))
+    record.update({f"final_{q}": number(final.get(q), spath, f"final.{q}") for q in QUALITY})
+    return record
+
+
+def metric_rows(run: Run, keys: dict[str, Any]) -> pd.DataFrame:
+    """``metrics.csv`` joined with the cumulative seconds of ``timings.csv``, tagged with the run's keys."""
+    metrics, timings = run.metrics(), run.timings()
+    for frame, name in ((metrics, "metrics.csv"), (timings, "timings.csv")):
+        if "iteration" not in frame.columns:
+            raise BenchError(f"corrupt file {run.file(name)}: no 'iteration' column")
+    extra = [c for c in timings.columns if c == "iteration" or c not in metrics.columns]
+    merged = metrics.merge(timings[extra], on="iteration", how="left")
+    return merged.assign(**keys)[[*keys, *merged.columns]]
+
+
+def attack_rows(run: Run, keys: dict[str, Any]) -> tuple[list[dict[str, Any]], list[pd.DataFrame]]:
+    """Summaries and curves of the run's finished attacks (a folder without ``summary.json`` is in flight)."""
+    folder = run.path / "attacks"
+    summaries: list[dict[str, Any]] = []
+    curves: list[pd.DataFrame] = []
+    for sub in sorted(folder.iterdir()) if folder.is_dir() else []:
+        spath = sub / "summary.json"
+        if not spath.is_file():
+            continue
+        data = read_json(spath)
+        tags = {**keys, "attack_id": sub.name, "attack": str(field(data, "attack", spath)),
+                "victim_player": int(number(field(data, "victim_player", spath), spath, "victim_player")),
+                "attack_seed": int(number(field(data, "seed", spath), spath, "seed"))}
+        summaries.append({**tags, **{k: number(data.get(k), spath, k)
+                                     for k in ("exploitability", "attacker_payoff", "achieved_gap")}})
+        if (sub / "curve.csv").is_file():
+            curve = read_csv(sub / "curve.csv")
+            curves.append(curve.assign(**tags)[[*tags, *curve.columns]])
+    return summaries, curves
+
+
+def _frame(parts: list[pd.DataFrame], columns: tuple[str, ...]) -> pd.DataFrame:
+    """Concatenate, or an empty frame with the key columns so aggregation can filter it without checks."""
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=list(columns))
+
+
+def load(root: Path) -> ReportData:
+    """Read every finished run under ``root/runs`` into tidy frames; count and skip unfinished ones."""
+    records: list[dict[str, Any]] = []
+    metrics: list[pd.DataFrame] = []
+    attacks: list[dict[str, Any]] = []
+    curves: list[pd.DataFrame] = []
+    skipped = 0
+    for run in run_folders(root):
+        summary = run.summary()
+        if summary is None:
+            skipped += 1
+            continue
+        record = run_record(run, run.config(), summary)
+        keys = {k: record[k] for k in RUN_KEYS}
+        records.append(record)
+        metrics.append(metric_rows(run, keys))
+        run_attacks, run_curves = attack_rows(run, keys)
+        attacks.extend(run_attacks)
+        curves.extend(run_curves)
+    runs = pd.DataFrame(records) if records else pd.DataFrame(columns=list(RUN_KEYS))
+    attack_frame = pd.DataFrame(attacks, columns=list(ATTACK_COLUMNS))
+    return ReportData(runs=runs, metrics=_frame(metrics, RUN_KEYS), attacks=attack_frame,
+                      curves=_frame(curves, CURVE_KEYS), skipped=skipped)

@@ -1,0 +1,333 @@
+"""Rendering: numeric aggregates -> ``tables/*.{md,csv,tex}`` and ``figures/*.{png,pdf}``.
+
+The last of the report's three steps; it formats and draws, it never computes a statistic. CSV files keep
+the numeric aggregates at full precision; Markdown and LaTeX show the formatted ``mean ± std`` view with a
+caption that names the convergence criterion read from the runs. Figures use matplotlib's object API on an
+Agg canvas (no pyplot, so no global backend state), and every file is written atomically.
+"""
+from __future__ import annotations
+
+import io
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+import pandas as pd
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from bench.core.policy import atomic_write_bytes
+from bench.report.aggregate import Aggregates, defense_key, game_key
+
+LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C"}
+COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
+               "eval_samples": "Eval samples", "wall_s": "Wall s"}
+DASH = "—"
+FIGURE_FORMATS = ("png", "pdf")
+
+
+@dataclass(frozen=True)
+class Table:
+    """One table as the renderer writes it: formatted view (md/tex), numeric data (csv), caption, notes."""
+
+    stem: str
+    title: str
+    view: pd.DataFrame
+    data: pd.DataFrame
+    caption: str
+    notes: tuple[str, ...] = ()
+
+
+# -- formatting ------------------------------------------------------------------------------------
+def label(defense: str) -> str:
+    return LABELS.get(defense, defense.upper())
+
+
+def fmt(value: Any) -> str:
+    """Counts with thousands separators, small numbers with three significant digits, NaN as a dash."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return DASH
+    value = float(value)
+    return f"{value:,.0f}" if abs(value) >= 1000 else f"{value:.3g}"
+
+
+def pm(mean: float, std: float) -> str:
+    return DASH if math.isnan(mean) else f"{fmt(mean)} ± {fmt(std)}"
+
+
+def pct(value: float) -> str:
+    return DASH if value is None or math.isnan(value) else f"{value * 100:.1f}%"
+
+
+def interval(point: float, lo: float, hi: float) -> str:
+    """``45.2% [40.1%, 50.3%]``: a point estimate with its bootstrap interval."""
+    return DASH if math.isnan(point) else f"{pct(point)} [{pct(lo)}, {pct(hi)}]"
+
+
+def criterion_caption(criteria: list[tuple[float, int]]) -> str:
+    """The convergence criterion every cost is measured to, in words, as the runs configured it."""
+    if not criteria:
+        return "Convergence criterion: not recorded in the runs."
+    parts = [f"within {tol * 100:g}% of the domain half-width for {patience} consecutive iterations"
+             for tol, patience in criteria]
+    return "Convergence criterion: " + "; ".join(parts) + "."
+
+
+# -- table views -------------------------------------------------------------------------------------
+def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
+    """One method's line of Table 1; the comparison columns sit on the MM-FATROL line."""
+    line = {"Game": rec["game"], "Method": label(method),
+            "Converged": f"{rec[f'{method}_converged']}/{rec[f'{method}_seeds']}"}
+    line.update({title: pm(rec[f"{method}_{cost}_mean"], rec[f"{method}_{cost}_std"])
+                 for cost, title in COST_TITLES.items()})
+    mm = method == "mmfatrol"
+    bound = pct(rec["theorem1_bound"]) + ("†" if rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]) else "")
+    line["Reduction (updates)"] = interval(rec["reduction_updates"], rec["reduction_updates_lo"],
+                                           rec["reduction_updates_hi"]) if mm else DASH
+    line["Reduction (wall s)"] = interval(rec["reduction_wall_s"], rec["reduction_wall_s_lo"],
+                                          rec["reduction_wall_s_hi"]) if mm else DASH
+    line["Theorem 1 bound"] = bound if mm else DASH
+    line["Seed reports"] = str(rec["seed_reported"]) if mm else DASH
+    return line
+
+
+def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
+    """Footnotes: how the reduction is computed, and the effective m wherever m is unrestricted."""
+    resamples = int(t1["bootstrap_resamples"].iloc[0]) if len(t1) else 0
+    notes = [f"Costs are to convergence, mean ± std over the seeds that converged (Converged = converged/seeds). "
+             f"Reduction = 1 − cost(MM-FATROL) / cost(PATROL) on those means; brackets: bootstrap 95% interval "
+             f"over seeds ({resamples} resamples).",
+             "Theorem 1 bound: the seed's lower bound with the runs' c, a, m, K, r = mean MM-FATROL iterations and "
+             "n = mean PATROL iterations. Seed reports: the seed paper's range, quoted, not computed."]
+    for rec in t1.to_dict("records"):
+        if rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]):
+            notes.append(f"† {rec['game']}: m is unrestricted in these runs; the bound uses the effective "
+                         f"m = ((r − 1) // c) · a = {int(rec['theorem1_m'])} reached by iteration "
+                         f"r = {rec['mmfatrol_iterations_mean']:.1f} (c = {int(rec['c'])}, a = {int(rec['a'])}).")
+    return tuple(notes)
+
+
+def table1_table(agg: Aggregates) -> Table:
+    t1 = agg.table1
+    lines = [_table1_line(rec, m) for rec in t1.to_dict("records") for m in ("patrol", "mmfatrol")]
+    k = int(t1["K"].iloc[0]) if len(t1) else 0
+    title = f"Table 1: cost to convergence, PATROL vs MM-FATROL (K = {k})"
+    return Table("table1", title, pd.DataFrame(lines), t1, criterion_caption(agg.criteria), _table1_notes(t1))
+
+
+def robustness_table(agg: Aggregates) -> Table:
+    rows = [{"Game": r["game"], "Defense": label(r["defense"]), "Seeds": str(r["seeds"]),
+             "gap_x (player 0)": pm(r["gap_x_mean"], r["gap_x_std"]),
+             "gap_y (player 1)": pm(r["gap_y_mean"], r["gap_y_std"]),
+             "PPO achieved gap, victim 0": fmt(r["ppo_gap_p0"]), "PPO achieved gap, victim 1": fmt(r["ppo_gap_p1"])}
+            for r in agg.robustness.to_dict("records")]
+    notes = ("gap_x / gap_y: exact exploitability (from the grid) of the final output policies, mean ± std over "
+             "every finished seed; 0 means as robust as any policy can be.",
+             "PPO achieved gap: mean over PPO attacks (attack seeds x victim seeds) of the exploitability the "
+             "attack realised; a dash where no attack was run.")
+    return Table("robustness", "Robustness: exploitability of the output policies", pd.DataFrame(rows),
+                 agg.robustness, criterion_caption(agg.criteria), notes)
+
+
+def k_sweep_table(agg: Aggregates) -> Table:
+    rows = [{"Game": r["game"], "K": str(r["K"]),
+             "Reduction (updates)": interval(r["reduction"], r["reduction_lo"], r["reduction_hi"]),
+             "MM-FATROL converged": f"{r['mmfatrol_converged']}/{r['mmfatrol_seeds']}",
+             "PATROL converged": f"{r['patrol_converged']}/{r['patrol_seeds']}"}
+            for r in agg.k_sweep.to_dict("records")]
+    notes = ("Reduction in policy updates to convergence, 1 − mean(MM-FATROL) / mean(PATROL) over converged "
+             "seeds, bootstrap 95% interval; a dash where either method never converged.",)
+    return Table("k_sweep", "Figure 2 data: MM-FATROL's reduction in policy updates as K varies",
+                 pd.DataFrame(rows), agg.k_sweep, criterion_caption(agg.criteria), notes)
+
+
+# -- table writers -----------------------------------------------------------------------------------
+def markdown_table(frame: pd.DataFrame) -> str:
+    """A GitHub pipe table (written here: tabulate is not a dependency)."""
+    if frame.empty:
+        return "_(no data)_\n"
+    cell = lambda v: str(v).replace("|", "\\|")  # noqa: E731
+    lines = ["| " + " | ".join(cell(c) for c in frame.columns) + " |", "|" + "---|" * len(frame.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
+    return "\n".join(lines) + "\n"
+
+
+def markdown(table: Table) -> str:
+    notes = "".join(f"\n{n}\n" for n in table.notes)
+    return f"**{table.title}.** {table.caption}\n\n{markdown_table(table.view)}{notes}"
+
+
+TEX_SYMBOLS = {"±": r"$\pm$", "†": r"$^\dagger$", "−": "-", "·": r"$\cdot$", "—": "--"}
+
+
+def tex_escape(text: str) -> str:
+    """LaTeX-escape plain text, then map the few non-ASCII symbols the views use."""
+    text = re.sub(r"([&%$#_{}])", r"\\\1", str(text))
+    for symbol, tex in TEX_SYMBOLS.items():
+        text = text.replace(symbol, tex)
+    return text
+
+
+def _plain_tabular(frame: pd.DataFrame) -> str:
+    """A booktabs tabular, for when pandas' ``to_latex`` is unavailable (it needs jinja2)."""
+    rows = [" & ".join(tex_escape(v) for v in row) + r" \\" for row in frame.itertuples(index=False)]
+    head = " & ".join(tex_escape(c) for c in frame.columns) + r" \\"
+    return "\n".join([r"\begin{tabular}{" + "l" * len(frame.columns) + "}", r"\toprule", head, r"\midrule",
+                      *rows, r"\bottomrule", r"\end{tabular}"])
+
+
+def tabular(frame: pd.DataFrame) -> str:
+    """pandas' ``to_latex`` where jinja2 is installed, else the plain writer; escapes either way."""
+    try:
+        import jinja2  # noqa: F401
+    except ImportError:
+        return _plain_tabular(frame)
+    text = frame.to_latex(index=False, escape=True)
+    for symbol, tex in TEX_SYMBOLS.items():
+        text = text.replace(symbol, tex)
+    return text.strip()
+
+
+def latex(table: Table) -> str:
+    body = tabular(table.view) if not table.view.empty else r"\emph{no data}"
+    notes = "".join(f"\n\\par\\footnotesize {tex_escape(n)}" for n in table.notes)
+    return "\n".join([r"\begin{table}[t]", r"\centering", f"\\caption{{{tex_escape(table.title)}. "
+                      f"{tex_escape(table.caption)}}}", f"\\label{{tab:{table.stem}}}", body + notes,
+                      r"\end{table}", ""])
+
+
+def write_text(path: Path, text: str) -> Path:
+    atomic_write_bytes(path, text.encode())
+    return path
+
+
+def write_table(table: Table, folder: Path) -> list[Path]:
+    """``<stem>.md`` (formatted), ``<stem>.csv`` (numeric), ``<stem>.tex`` (formatted)."""
+    return [write_text(folder / f"{table.stem}.md", markdown(table)),
+            write_text(folder / f"{table.stem}.csv", table.data.to_csv(index=False)),
+            write_text(folder / f"{table.stem}.tex", latex(table))]
+
+
+# -- figures -----------------------------------------------------------------------------------------
+def new_figure(count: int, cols: int = 3, size: tuple[float, float] = (4.6, 3.4)) -> tuple[Figure, list[Axes]]:
+    """A figure with ``count`` subplots on a grid (unused cells hidden), on an Agg canvas."""
+    cols = max(1, min(cols, count))
+    rows = math.ceil(count / cols)
+    fig = Figure(figsize=(size[0] * cols, size[1] * rows), layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = list(np.asarray(fig.subplots(rows, cols, squeeze=False)).ravel())
+    for ax in axes[count:]:
+        ax.set_visible(False)
+    return fig, axes[:count]
+
+
+def save_figure(fig: Figure, folder: Path, stem: str) -> list[Path]:
+    """PNG and PDF of one figure, each written atomically."""
+    paths = []
+    for fmt_name in FIGURE_FORMATS:
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt_name, dpi=150)
+        paths.append(folder / f"{stem}.{fmt_name}")
+        atomic_write_bytes(paths[-1], buf.getvalue())
+    return paths
+
+
+def figure2(sweep: pd.DataFrame) -> Figure:
+    """Figure 2: one line per game, reduction in policy updates (%) against K, with the bootstrap band."""
+    fig, (ax,) = new_figure(1, size=(6.0, 4.0))
+    for game in sorted(set(sweep["game"]), key=game_key):
+        sub = sweep[sweep["game"] == game].sort_values("K")
+        line, = ax.plot(sub["K"], sub["reduction"] * 100, marker="o", label=game)
+        ax.fill_between(sub["K"], sub["reduction_lo"] * 100, sub["reduction_hi"] * 100, color=line.get_color(), alpha=0.15)
+    ax.axhline(0, color="grey", linewidth=0.8)
+    ax.set(title="MM-FATROL's reduction in policy updates vs PATROL", xlabel="pool size K",
+           ylabel="reduction in policy updates (%)")
+    ax.xaxis.get_major_locator().set_params(integer=True)
+    ax.legend(title="game", fontsize="small")
+    return fig
+
+
+def _band_plot(ax: Axes, sub: pd.DataFrame, x: str, name: str) -> None:
+    """A mean line and its min-max band."""
+    sub = sub.sort_values(x)
+    line, = ax.plot(sub[x], sub["mean"].astype(float), label=name)
+    ax.fill_between(sub[x].astype(float), sub["min"].astype(float), sub["max"].astype(float),
+                    color=line.get_color(), alpha=0.2)
+
+
+def convergence_figure(conv: pd.DataFrame, criteria: list[tuple[float, int]]) -> Figure:
+    """One subplot per game: distance to the reference point per defense (mean, min-max over seeds)."""
+    game_list = sorted(set(conv["game"]), key=game_key)
+    fig, axes = new_figure(len(game_list))
+    for ax, game in zip(axes, game_list):
+        sub = conv[conv["game"] == game]
+        for defense in sorted(set(sub["defense"]), key=defense_key):
+            _band_plot(ax, sub[sub["defense"] == defense], "iteration", label(defense))
+        for tol in sorted({t for t, _ in criteria}):
+            ax.axhline(tol, color="grey", linestyle="--", linewidth=0.8, label=f"tolerance {tol:g}")
+        if (sub["min"].astype(float) > 0).all():
+            ax.set_yscale("log")
+        ax.set(title=game, xlabel="iteration", ylabel="distance to reference (fraction of half-width)")
+        ax.legend(fontsize="small")
+    fig.suptitle("Convergence: selected pair's distance to the reference point (mean, min-max over seeds)")
+    return fig
+
+
+def attack_figure(curves: pd.DataFrame) -> Figure:
+    """One subplot per game x victim seat: achieved gap over attack steps per defense (and attack)."""
+    cells = sorted({(g, int(p)) for g, p in zip(curves["game"], curves["victim_player"])}, key=lambda c: (game_key(c[0]), c[1]))
+    fig, axes = new_figure(len(cells), cols=2)
+    several = curves["attack"].nunique() > 1
+    for ax, (game, player) in zip(axes, cells):
+        sub = curves[(curves["game"] == game) & (curves["victim_player"].astype(int) == player)]
+        for (defense, attack), part in sorted(sub.groupby(["defense", "attack"]), key=lambda g: defense_key(g[0][0])):
+            _band_plot(ax, part, "step", label(defense) + (f" ({attack})" if several else ""))
+        ax.set(title=f"{game}, victim player {player}", xlabel="attack step", ylabel="achieved gap")
+        ax.legend(fontsize="small")
+    fig.suptitle("Attacks: exploitability realised against each defense's victims (mean, min-max over seeds)")
+    return fig
+
+
+# -- the whole report --------------------------------------------------------------------------------
+def write_figures(agg: Aggregates, folder: Path) -> dict[str, list[Path]]:
+    """Every figure the data allows (attack curves only where attacks recorded curves)."""
+    out: dict[str, list[Path]] = {}
+    if not agg.k_sweep.empty:
+        out["figure2_k_sweep"] = save_figure(figure2(agg.k_sweep), folder, "figure2_k_sweep")
+    if not agg.convergence.empty:
+        out["convergence"] = save_figure(convergence_figure(agg.convergence, agg.criteria), folder, "convergence")
+    if not agg.attack_curves.empty:
+        out["attack_curves"] = save_figure(attack_figure(agg.attack_curves), folder, "attack_curves")
+    return out
+
+
+FIGURE_TITLES = {"figure2_k_sweep": "Figure 2: reduction in policy updates as K varies",
+                 "convergence": "Convergence of each defense", "attack_curves": "Attack curves"}
+
+
+def report_markdown(tables: Iterable[Table], figures: dict[str, list[Path]], agg: Aggregates) -> str:
+    """``report.md``: every table, then links to (and previews of) every figure, relative to ``tables/``."""
+    head = [f"# Benchmark report\n\nBuilt by `bench report` from {agg.runs} finished runs"
+            f"{f' ({agg.skipped} unfinished runs skipped)' if agg.skipped else ''}. {criterion_caption(agg.criteria)}\n"]
+    body = [f"## {t.title}\n\n{markdown(t)}\nFiles: [{t.stem}.csv]({t.stem}.csv), [{t.stem}.tex]({t.stem}.tex)\n"
+            for t in tables]
+    figs = ["## Figures\n"] + [f"### {FIGURE_TITLES.get(stem, stem)}\n\n![{stem}](../figures/{paths[0].name})\n\n"
+                                + ", ".join(f"[{p.suffix[1:].upper()}](../figures/{p.name})" for p in paths) + "\n"
+                                for stem, paths in figures.items()]
+    return "\n".join(head + body + (figs if figures else []))
+
+
+def render(agg: Aggregates, root: Path) -> list[Path]:
+    """Write every table and figure under ``root/tables`` and ``root/figures``, then ``report.md``."""
+    tables = [table1_table(agg), robustness_table(agg), k_sweep_table(agg)]
+    written: list[Path] = []
+    for table in tables:
+        written += write_table(table, root / "tables")
+    figures = write_figures(agg, root / "figures")
+    written += [p for paths in figures.values() for p in paths]
+    written.append(write_text(root / "tables" / "report.md", report_markdown(tables, figures, agg)))
+    return written

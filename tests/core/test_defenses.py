@@ -1,0 +1,94 @@
+"""Every defense on every Euclidean game (smoke budget), determinism, resume, and executor equivalence."""
+import pytest
+
+import games
+from bench.core.policy import read_policy_files
+from bench.core.store import Run, run_path
+from bench.jobs import build_config, run_id, train
+from defenses import DEFENSES
+
+EUCLIDEAN = sorted(g for g, s in games.all_specs().items() if s.family == "euclidean")
+FAST = {"max_iterations": 12, "learner.a3c_workers": 1}
+
+
+@pytest.fixture(autouse=True)
+def results(tmp_path, monkeypatch):
+    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
+    return tmp_path
+
+
+@pytest.mark.parametrize("defense", DEFENSES.names())
+@pytest.mark.parametrize("game", EUCLIDEAN)
+def test_every_defense_runs_on_every_game_and_exports_victims(defense, game):
+    cfg = build_config(game, defense, 0, "smoke", FAST)
+    rid, summary = train(cfg)
+    run = Run(run_path(rid))
+    assert summary["iterations"] == len(run.metrics()) <= 12
+    assert summary["converged"] == (summary["converged_at"] is not None)
+    for player in (0, 1):
+        tensors, meta = read_policy_files(run.victims / f"player_{player}")
+        assert set(tensors) == {"mean", "log_std"} and tensors["mean"].shape == (1,)
+        assert (meta["game"], meta["player"], meta["defense"], meta["seed"]) == (game, player, defense, 0)
+    metrics = run.metrics()
+    assert (metrics["updates"].diff().dropna() > 0).all()
+    assert {"distance", "gap_x", "gap_y", "in_tol", "train_samples", "eval_samples"} <= set(metrics.columns)
+
+
+@pytest.mark.parametrize("defense", DEFENSES.names())
+def test_same_seed_gives_identical_rows(defense, results, monkeypatch):
+    cfg = build_config("euclidean_5", defense, 3, "smoke", {**FAST, "stop_at_convergence": False})
+    rid, _ = train(cfg)
+    first = Run(run_path(rid)).file("metrics.csv").read_text()
+    monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
+    rid2, _ = train(cfg)
+    assert Run(run_path(rid2)).file("metrics.csv").read_text() == first
+
+
+def test_patrol_and_mmfatrol_costs_follow_the_schedule():
+    over = {"max_iterations": 25, "stop_at_convergence": False, "defense.window": 5}
+    _, patrol = train(build_config("euclidean_1", "patrol", 0, "smoke", over))
+    _, mm = train(build_config("euclidean_1", "mmfatrol", 0, "smoke", over))
+    assert patrol["final"]["updates"] == 25 * 2 * 4
+    # windows of 5 with a = 1, no limit: fulls at t = 0..4 | 5, 7, 9 | 10, 13 | 15, 19 | 20 -> 13 full, 12 minimax
+    assert mm["final"]["updates"] == 13 * 8 + 12 * 2
+
+
+class Interrupt(Exception):
+    pass
+
+
+@pytest.mark.parametrize("defense", ["mmfatrol", "sp"])
+def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatch):
+    over = {"max_iterations": 30, "stop_at_convergence": False, "defense.window": 5, "defense.opponent": "random"}
+    cfg = build_config("euclidean_2", defense, 1, "smoke", over)
+    rid, _ = train(cfg)
+    reference = Run(run_path(rid)).file("metrics.csv").read_text()
+
+    monkeypatch.setenv("BENCH_RESULTS", str(results / "resumed"))
+
+    def stop(t, row):
+        if t == 13:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        train(cfg, on_iteration=stop)
+    run = Run(run_path(rid))
+    assert run.summary() is None and run.latest_checkpoint()[0] == 13
+    with open(run.file("rows.jsonl"), "a") as fh:
+        fh.write('{"torn line')  # a kill in the middle of a write
+    train(cfg)
+    assert run.file("metrics.csv").read_text() == reference
+
+
+def test_process_executor_matches_serial(results, monkeypatch):
+    base = {"max_iterations": 8, "stop_at_convergence": False}
+    rid, _ = train(build_config("euclidean_3", "patrol", 2, "smoke", base))
+    serial = Run(run_path(rid)).file("metrics.csv").read_text()
+    cfg = build_config("euclidean_3", "patrol", 2, "smoke", {**base, "executor": "process"})
+    rid2, _ = train(cfg)
+    assert rid2 != rid and Run(run_path(rid2)).file("metrics.csv").read_text() == serial
+
+
+def test_run_id_names_game_defense_k_and_seed():
+    cfg = build_config("euclidean_1", "sp", 4, "smoke", {})
+    assert run_id(cfg).startswith("euclidean_1__sp__K1__s4__")

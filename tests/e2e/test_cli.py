@@ -1,0 +1,94 @@
+"""Tiny end-to-end runs of every CLI command, and the one-line errors of bad input."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+
+def bench(*args, cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
+    env = {**os.environ, "BENCH_RESULTS": str(cwd / "results"), "COLUMNS": "200"}
+    out = subprocess.run([sys.executable, "-m", "bench.cli", *args], cwd=cwd, env=env, capture_output=True,
+                         text=True, timeout=600)
+    if check:
+        assert out.returncode == 0, out.stdout + out.stderr
+    return out
+
+
+def test_list(tmp_path):
+    out = bench("list", cwd=tmp_path).stdout
+    for name in ("euclidean_1", "euclidean_7", "sumo_ants", "mmfatrol", "sp_a3c", "best_response", "paper"):
+        assert name in out
+
+
+def test_run_attack_report(tmp_path):
+    out = bench("run", "--defense", "mmfatrol", "--game", "euclidean_1", "--preset", "smoke", cwd=tmp_path).stdout
+    assert "converged at iteration" in out or "did not converge" in out
+    (run_dir,) = (tmp_path / "results" / "runs").iterdir()
+    for name in ("config.json", "meta.json", "metrics.csv", "timings.csv", "summary.json",
+                 "victims/player_0.safetensors", "victims/player_1.json"):
+        assert (run_dir / name).is_file(), name
+    meta = json.loads((run_dir / "meta.json").read_text())
+    assert meta["seed"] == 0 and meta["ended"] is not None and "numpy" in meta["packages"]
+    for attack in ("best_response", "ppo"):
+        bench("attack", "--run", run_dir.name, "--player", "1", "--attack", attack, "--preset", "smoke", cwd=tmp_path)
+        summary = json.loads((run_dir / "attacks" / f"{attack}_p1_s0" / "summary.json").read_text())
+        assert summary["exploitability"] >= 0
+    victim = run_dir / "victims" / "player_0.json"
+    bench("attack", "--victim", str(victim), "--player", "0", "--attack", "best_response", cwd=tmp_path)
+    out = bench("report", cwd=tmp_path).stdout
+    assert "tables" in out and (tmp_path / "results" / "tables").is_dir()
+
+
+def test_reproduce_tiny(tmp_path):
+    out = bench("reproduce", "--preset", "smoke", "--seeds", "1", "--sweep-seeds", "1", "--attack-seeds", "1",
+                "--game", "euclidean_1", "--game", "euclidean_6", cwd=tmp_path).stdout
+    assert "total wall time" in out
+    runs = list((tmp_path / "results" / "runs").iterdir())
+    assert len(runs) == 2 * 4 + 2 * 2 * 4  # main grid + K sweep
+    assert (tmp_path / "results" / "tables" / "report.md").is_file()
+
+
+def test_run_resume_and_existing_run(tmp_path):
+    args = ("run", "--defense", "sp", "--game", "euclidean_3", "--preset", "smoke", "--set", "max_iterations=5")
+    bench(*args, cwd=tmp_path)
+    again = bench(*args, cwd=tmp_path, check=False)
+    assert again.returncode == 1 and "--resume" in again.stderr
+    bench(*args, "--resume", cwd=tmp_path)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("run", "--defense", "nope", "--game", "euclidean_1"), "unknown defense 'nope'; valid:"),
+    (("run", "--defense", "sp", "--game", "nope"), "unknown game 'nope'; valid:"),
+    (("run", "--defense", "patrol", "--game", "euclidean_1", "--set", "defense.pool_size=0"), "pool_size"),
+    (("run", "--defense", "mmfatrol", "--game", "euclidean_1", "--set", "defense.window=0"), "window"),
+    (("run", "--defense", "sp", "--game", "euclidean_1", "--set", "max_iterations=-3"), "max_iterations"),
+    (("run", "--defense", "sp", "--game", "euclidean_1", "--set", "learner.n_steps=-1"), "n_steps"),
+    (("run", "--defense", "sp", "--game", "euclidean_1", "--set", "game_kwargs.x_domain=[2,-2]"), "low < high"),
+    (("run", "--defense", "sp", "--game", "euclidean_1", "--preset", "huge"), "unknown preset"),
+    (("run", "--defense", "sp", "--game", "euclidean_1", "--set", "bogus=1"), "unknown setting"),
+    (("attack", "--run", "missing-run", "--player", "0"), "no run at"),
+    (("attack", "--victim", "nowhere/p", "--player", "0"), "policy file missing"),
+    (("report",), "no finished runs"),
+])
+def test_bad_input_is_one_line_and_exit_1(tmp_path, args, needle):
+    out = bench(*args, cwd=tmp_path, check=False)
+    assert out.returncode == 1
+    assert "Traceback" not in out.stderr + out.stdout
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], out.stderr
+
+
+def test_corrupt_run_and_policy_files(tmp_path):
+    bench("run", "--defense", "sp", "--game", "euclidean_1", "--preset", "smoke", "--set", "max_iterations=3",
+          cwd=tmp_path)
+    (run_dir,) = (tmp_path / "results" / "runs").iterdir()
+    (run_dir / "victims" / "player_0.safetensors").write_bytes(b"garbage")
+    out = bench("attack", "--run", run_dir.name, "--player", "0", cwd=tmp_path, check=False)
+    assert out.returncode == 1 and "corrupt policy file" in out.stderr
+    (run_dir / "config.json").write_text("{")
+    out = bench("attack", "--run", run_dir.name, "--player", "1", cwd=tmp_path, check=False)
+    assert out.returncode == 1 and "corrupt file" in out.stderr and "Traceback" not in out.stderr
+    assert (run_dir / "metrics.csv").is_file()  # nothing completed was removed

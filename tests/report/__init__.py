@@ -1,0 +1,1 @@
+"""Tests of bench report: load, aggregate, render on fabricated run folders."""

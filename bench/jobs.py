@@ -67,11 +67,9 @@ def resolve_victim(run_ref: str | None, victim: str | None, player: int) -> tupl
         stem = run.victims / f"player_{player}"
         return load_policy(stem), cfg["game"], cfg.get("game_kwargs", {}), run.path / "attacks"
     if victim and victim.startswith("zoo:"):
-        from bench.zoo.resolve import resolve_zoo_victim
+        from bench.zoo.resolve import resolve_victim as resolve_zoo
 
-        policy, game, seat = resolve_zoo_victim(victim)
-        if seat != player:
-            raise BenchError(f"{victim} plays seat {seat}, not --player {player}")
+        policy, game, _ = resolve_zoo(victim, player)
         tag = victim.replace(":", "_")
         return policy, game, {}, results_root() / "attacks" / tag
     if victim:

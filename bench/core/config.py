@@ -117,7 +117,7 @@ def preset_defaults(preset: str) -> dict[str, Any]:
     if preset == "smoke":
         return {"max_iterations": 40, "learner.n_envs": 2, "learner.n_steps": 128, "learner.lr": 3e-3}
     if preset == "small":
-        return {"max_iterations": 400, "learner.n_envs": 8, "learner.n_steps": 128}
+        return {"max_iterations": 400, "learner.n_envs": 8, "learner.n_steps": 128, "learner.lr": 1e-3}
     if preset == "paper":
         return {"max_iterations": 2441}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")

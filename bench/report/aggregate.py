@@ -53,7 +53,9 @@ def mean_std(values: Iterable[float]) -> tuple[float, float]:
     arr = arr[~np.isnan(arr)]
     if arr.size == 0:
         return math.nan, math.nan
-    return float(arr.mean()), float(arr.std(ddof=1)) if arr.size > 1 else 0.0
+    if arr.size == 1 or np.ptp(arr) == 0:  # exact 0, not float noise, for identical values
+        return float(arr.mean()), 0.0
+    return float(arr.mean()), float(arr.std(ddof=1))
 
 
 def reduction(mmfatrol: Sequence[float], patrol: Sequence[float]) -> float:

@@ -21,7 +21,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from bench.core.policy import atomic_write_bytes
-from bench.report.aggregate import Aggregates, defense_key, game_key
+from bench.report.aggregate import MAIN_K, RESAMPLES, Aggregates, defense_key, game_key
 
 LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C"}
 COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
@@ -97,7 +97,7 @@ def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
 
 def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
     """Footnotes: how the reduction is computed, and the effective m wherever m is unrestricted."""
-    resamples = int(t1["bootstrap_resamples"].iloc[0]) if len(t1) else 0
+    resamples = int(t1["bootstrap_resamples"].iloc[0]) if len(t1) else RESAMPLES
     notes = [f"Costs are to convergence, mean ± std over the seeds that converged (Converged = converged/seeds). "
              f"Reduction = 1 − cost(MM-FATROL) / cost(PATROL) on those means; brackets: bootstrap 95% interval "
              f"over seeds ({resamples} resamples).",
@@ -114,7 +114,7 @@ def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
 def table1_table(agg: Aggregates) -> Table:
     t1 = agg.table1
     lines = [_table1_line(rec, m) for rec in t1.to_dict("records") for m in ("patrol", "mmfatrol")]
-    k = int(t1["K"].iloc[0]) if len(t1) else 0
+    k = int(t1["K"].iloc[0]) if len(t1) else MAIN_K
     title = f"Table 1: cost to convergence, PATROL vs MM-FATROL (K = {k})"
     return Table("table1", title, pd.DataFrame(lines), t1, criterion_caption(agg.criteria), _table1_notes(t1))
 
@@ -271,7 +271,7 @@ def convergence_figure(conv: pd.DataFrame, criteria: list[tuple[float, int]]) ->
             ax.axhline(tol, color="grey", linestyle="--", linewidth=0.8, label=f"tolerance {tol:g}")
         if (sub["min"].astype(float) > 0).all():
             ax.set_yscale("log")
-        ax.set(title=game, xlabel="iteration", ylabel="distance to reference (fraction of half-width)")
+        ax.set(title=game, xlabel="iteration", ylabel="distance (fraction of half-width)")
         ax.legend(fontsize="small")
     fig.suptitle("Convergence: selected pair's distance to the reference point (mean, min-max over seeds)")
     return fig

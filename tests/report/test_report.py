@@ -1,0 +1,266 @@
+"""bench report on fabricated run folders: known answers for the aggregation, the files it writes, its errors.
+
+The fixture writes run folders in the store's layout (``config.json``, ``metrics.csv``, ``timings.csv``,
+``summary.json`` shaped like ``Defense._summary``, ``attacks/<name>/{summary.json,curve.csv}``) with costs
+chosen by hand, so every expected number below is computed from the fixture's inputs, not from the report.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from bench.core.errors import BenchError
+from bench.core.schedule import policy_updates, theorem1_bound
+from bench.report import build_report, load, summarise
+from bench.report.aggregate import (bootstrap_reduction, convergence, effective_speed_limit, k_sweep, mean_std,
+                                    reduction, robustness, table1)
+
+PATIENCE = 3
+TOL = 0.05
+Attack = tuple[str, int, int, float, int]
+"""(attack, victim_player, seed, achieved_gap, curve steps)."""
+
+
+# -- fixture generator ---------------------------------------------------------------------------------
+def _step_updates(defense: str, t: int, k: int, c: int, a: int, m: int | None, step: int | None) -> int:
+    if step is not None:
+        return step
+    if defense == "mmfatrol":
+        return policy_updates(t, c, a, m, k)
+    return 2 * k if defense == "patrol" else 2
+
+
+def _rows(defense: str, k: int, iterations: int, at: int | None, sched: tuple[int, int, int | None],
+          step: int | None, gaps: tuple[float, float]) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Metric and timing rows: in tolerance for the last PATIENCE iterations up to ``at``; wall = 0.01 s/update."""
+    rows, timings, updates = [], [], 0
+    for t in range(iterations):
+        updates += _step_updates(defense, t, k, *sched, step)
+        in_tol = at is not None and t > at - PATIENCE
+        distance = 0.02 if in_tol else 0.5 / (1 + 0.1 * t) + 0.1
+        rows.append({"iteration": t, "kind": "full", "updates": updates, "train_samples": 100 * updates,
+                     "eval_samples": 16 * (t + 1), "out_0": 0, "out_1": 0, "value_0": 0.0, "value_1": 0.0,
+                     "distance": distance, "gap_x": gaps[0], "gap_y": gaps[1], "in_tol": in_tol})
+        timings.append({"iteration": t, "wall_s": 0.01 * updates, "train_s": 0.008 * updates, "eval_s": 0.002 * updates})
+    return rows, timings
+
+
+def _write_attacks(folder: Path, attacks: list[Attack]) -> None:
+    for name, player, seed, achieved, steps in attacks:
+        sub = folder / "attacks" / f"{name}_p{player}_s{seed}"
+        sub.mkdir(parents=True)
+        (sub / "summary.json").write_text(json.dumps({"attack": name, "victim_player": player, "seed": seed,
+                                                      "exploitability": 1.0, "attacker_payoff": achieved,
+                                                      "achieved_gap": achieved}))
+        curve = [{"step": 100 * i, "attacker_payoff": achieved * (i + 1) / steps, "achieved_gap": achieved * (i + 1) / steps,
+                  "attacker_win": 0.5, "victim_win": 0.5, "tie": 0.0} for i in range(steps)]
+        pd.DataFrame(curve).to_csv(sub / "curve.csv", index=False)
+
+
+def write_run(root: Path, game: str, defense: str, seed: int, *, k: int = 4, at: int | None = None,
+              iterations: int | None = None, c: int = 10, a: int = 1, m: int | None = None, step: int | None = None,
+              gaps: tuple[float, float] = (0.1, 0.2), attacks: list[Attack] | None = None,
+              finished: bool = True) -> Path:
+    """One fabricated run folder; ``at`` is the convergence iteration (None: never converged)."""
+    iterations = iterations or (at + 1 if at is not None else 30)
+    folder = root / "runs" / f"{game}-{defense}-k{k}-s{seed}"
+    folder.mkdir(parents=True)
+    config = {"game": game, "defense": defense, "seed": seed, "preset": "smoke", "max_iterations": 100,
+              "convergence_tol": TOL, "convergence_patience": PATIENCE, "learner": {}, "game_kwargs": {},
+              "defense_cfg": {"pool_size": k, "window": c, "acceleration": a, "speed_limit": m}}
+    (folder / "config.json").write_text(json.dumps(config))
+    rows, timings = _rows(defense, k, iterations, at, (c, a, m), step, gaps)
+    pd.DataFrame(rows).to_csv(folder / "metrics.csv", index=False)
+    pd.DataFrame(timings).to_csv(folder / "timings.csv", index=False)
+    summary: dict[str, Any] = {"game": game, "defense": defense, "seed": seed, "pool_size": k if defense in
+                               ("patrol", "mmfatrol") else 1, "iterations": iterations, "converged": at is not None,
+                               "converged_at": at, "criterion": {"tol": TOL, "patience": PATIENCE},
+                               "final": {**rows[-1], **timings[-1]}}
+    if at is not None:
+        summary["to_convergence"] = {**rows[at], **timings[at], "iterations": at + 1}
+    if finished:
+        (folder / "summary.json").write_text(json.dumps(summary))
+    _write_attacks(folder, attacks or [])
+    return folder
+
+
+def table1_case(root: Path) -> None:
+    """euclidean_1: PATROL converges at 20 and 30 iterations (8 updates each), a third seed never does;
+    MM-FATROL at 10 and 20 (4 updates each); a K = 2 run and an unfinished run must not count."""
+    write_run(root, "euclidean_1", "patrol", 0, at=19, step=8)
+    write_run(root, "euclidean_1", "patrol", 1, at=29, step=8)
+    write_run(root, "euclidean_1", "patrol", 2, at=None, iterations=40, step=8)
+    write_run(root, "euclidean_1", "mmfatrol", 0, at=9, step=4)
+    write_run(root, "euclidean_1", "mmfatrol", 1, at=19, step=4)
+    write_run(root, "euclidean_1", "mmfatrol", 9, k=2, at=2, step=1)
+    write_run(root, "euclidean_1", "mmfatrol", 3, at=5, step=1, finished=False)
+
+
+# -- known answers -----------------------------------------------------------------------------------
+def test_reduction_and_mean_std_of_hand_made_numbers() -> None:
+    assert reduction([40.0, 60.0], [100.0, 100.0]) == pytest.approx(0.5)
+    assert math.isnan(reduction([], [100.0]))
+    assert mean_std([20.0, 30.0]) == pytest.approx((25.0, math.sqrt(50.0)))
+    assert mean_std([7.0]) == (7.0, 0.0)
+    assert effective_speed_limit(35.0, 10, 2) == 6
+
+
+def test_bootstrap_interval_contains_point_and_is_seeded() -> None:
+    mm, pa = [40.0, 55.0, 60.0, 48.0], [100.0, 90.0, 120.0, 105.0]
+    lo, hi = bootstrap_reduction(mm, pa, resamples=2000, seed=0)
+    assert lo <= reduction(mm, pa) <= hi and lo < hi
+    assert bootstrap_reduction(mm, pa, resamples=2000, seed=0) == (lo, hi)
+    assert bootstrap_reduction([50.0], [100.0]) == pytest.approx((0.5, 0.5))
+
+
+def test_table1_known_answer(tmp_path: Path) -> None:
+    table1_case(tmp_path)
+    data = load(tmp_path)
+    assert data.skipped == 1 and len(data.runs) == 6
+    row = table1(data.runs).set_index("game").loc["euclidean_1"]
+    assert (row["patrol_converged"], row["patrol_seeds"]) == (2, 3)
+    assert (row["mmfatrol_converged"], row["mmfatrol_seeds"]) == (2, 2)
+    assert row["patrol_iterations_mean"] == pytest.approx(25.0)
+    assert row["patrol_iterations_std"] == pytest.approx(math.sqrt(50.0))
+    assert row["patrol_updates_mean"] == pytest.approx(200.0)  # (160 + 240) / 2; the unconverged seed is out
+    assert row["mmfatrol_updates_mean"] == pytest.approx(60.0)
+    assert row["reduction_updates"] == pytest.approx(1 - 60 / 200)
+    assert row["reduction_wall_s"] == pytest.approx(1 - 0.6 / 2.0)
+    assert row["reduction_updates_lo"] <= row["reduction_updates"] <= row["reduction_updates_hi"]
+    assert bool(row["m_unrestricted"]) and row["theorem1_m"] == 1  # ((15 - 1) // 10) * 1
+    assert row["theorem1_bound"] == pytest.approx(theorem1_bound(10, 1, 1, 4, 15.0, 25.0))
+    assert row["seed_reported"] == "37.3% to 55.6%"
+
+
+def test_theorem1_uses_configured_speed_limit(tmp_path: Path) -> None:
+    write_run(tmp_path, "euclidean_5", "patrol", 0, at=199, step=8)
+    write_run(tmp_path, "euclidean_5", "mmfatrol", 0, at=119, c=100, m=10)
+    write_run(tmp_path, "euclidean_5", "mmfatrol", 1, at=139, c=100, m=10)
+    row = table1(load(tmp_path).runs).iloc[0]
+    assert not bool(row["m_unrestricted"]) and row["m"] == 10
+    assert row["theorem1_bound"] == pytest.approx(theorem1_bound(100, 1, 10, 4, 130.0, 200.0))
+    expected = np.mean([sum(policy_updates(t, 100, 1, 10, 4) for t in range(n)) for n in (120, 140)])
+    assert row["mmfatrol_updates_mean"] == pytest.approx(expected)
+
+
+def test_k_sweep_reduction_per_k_and_nan_without_convergence(tmp_path: Path) -> None:
+    for k, mm_at in ((2, 4), (3, None)):
+        write_run(tmp_path, "euclidean_1", "patrol", 0, k=k, at=9, step=2 * k)
+        write_run(tmp_path, "euclidean_1", "mmfatrol", 0, k=k, at=mm_at, step=k)
+    sweep = k_sweep(load(tmp_path).runs).set_index("K")
+    assert sweep.loc[2, "reduction"] == pytest.approx(1 - (5 * 2) / (10 * 4))
+    assert math.isnan(sweep.loc[3, "reduction"]) and sweep.loc[3, "mmfatrol_converged"] == 0
+
+
+def test_robustness_gaps_and_ppo_attacks(tmp_path: Path) -> None:
+    write_run(tmp_path, "euclidean_1", "sp", 0, at=9, gaps=(0.2, 0.4), attacks=[("ppo", 0, 0, 0.1, 3), ("ppo", 1, 0, 0.3, 3)])
+    write_run(tmp_path, "euclidean_1", "sp", 1, at=9, gaps=(0.4, 0.8), attacks=[("ppo", 0, 0, 0.2, 3),
+                                                                                  ("best_response", 0, 0, 9.0, 3)])
+    data = load(tmp_path)
+    row = robustness(data.runs, data.attacks).iloc[0]
+    assert row["gap_x_mean"] == pytest.approx(0.3) and row["gap_y_mean"] == pytest.approx(0.6)
+    assert row["ppo_gap_p0"] == pytest.approx(0.15) and row["ppo_attacks_p0"] == 2
+    assert row["ppo_gap_p1"] == pytest.approx(0.3) and row["ppo_attacks_p1"] == 1
+
+
+def test_convergence_carries_stopped_runs_forward(tmp_path: Path) -> None:
+    write_run(tmp_path, "euclidean_1", "patrol", 0, at=4)
+    write_run(tmp_path, "euclidean_1", "patrol", 1, at=None, iterations=12)
+    data = load(tmp_path)
+    conv = convergence(data.metrics, data.runs)
+    assert len(conv) == 12 and (conv["units"] == 2).all()
+    last = conv.iloc[-1]
+    assert last["min"] == pytest.approx(0.02)  # the run that stopped at 5 iterations, carried forward
+    assert last["max"] == pytest.approx(0.5 / (1 + 0.1 * 11) + 0.1)
+
+
+# -- end to end and errors ----------------------------------------------------------------------------
+def full_results(root: Path) -> None:
+    """Two games, main runs with attacks, a K sweep, SP, an unconverged and an unfinished run."""
+    for game, c, m in (("euclidean_1", 10, None), ("euclidean_5", 100, 10)):
+        for seed in (0, 1):
+            attacks: list[Attack] = [("ppo", p, s, 0.1 * (p + 1) + 0.01 * s, 4 + s) for p in (0, 1) for s in (0, 1)]
+            write_run(root, game, "sp", seed, at=15 + seed, attacks=attacks)
+            for k in (2, 3, 4):
+                write_run(root, game, "patrol", seed, k=k, at=30 + 5 * seed, attacks=attacks if k == 4 else None)
+                write_run(root, game, "mmfatrol", seed, k=k, at=20 + 3 * seed, c=c, m=m, attacks=attacks if k == 4 else None)
+    write_run(root, "euclidean_5", "patrol", 7, at=None, iterations=50)
+    write_run(root, "euclidean_5", "patrol", 8, at=None, finished=False)
+
+
+def test_build_report_writes_every_file(tmp_path: Path) -> None:
+    full_results(tmp_path)
+    written = build_report(tmp_path)
+    names = {p.relative_to(tmp_path).as_posix() for p in written}
+    tables = {f"tables/{s}.{e}" for s in ("table1", "robustness", "k_sweep") for e in ("md", "csv", "tex")}
+    figures = {f"figures/{s}.{e}" for s in ("figure2_k_sweep", "convergence", "attack_curves") for e in ("png", "pdf")}
+    assert names == tables | figures | {"tables/report.md"}
+    assert all(p.is_file() and p.stat().st_size > 0 for p in written)
+    report = (tmp_path / "tables" / "report.md").read_text()
+    assert "within 5% of the domain half-width for 3 consecutive iterations" in report
+    assert "../figures/figure2_k_sweep.png" in report and "1 unfinished runs skipped" in report
+    assert "PATROL" in report and "MM-FATROL" in report and "37.3% to 55.6%" in report
+    assert "effective m" in (tmp_path / "tables" / "table1.md").read_text()
+    assert r"\begin{tabular}" in (tmp_path / "tables" / "table1.tex").read_text()
+    t1 = pd.read_csv(tmp_path / "tables" / "table1.csv")
+    assert list(t1["game"]) == ["euclidean_1", "euclidean_5"] and list(t1["patrol_seeds"]) == [2, 3]
+
+
+def test_build_report_defaults_to_results_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    table1_case(tmp_path)
+    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
+    assert (tmp_path / "tables" / "report.md") in build_report()
+
+
+def test_summarise_is_pure_on_loaded_frames(tmp_path: Path) -> None:
+    table1_case(tmp_path)
+    data = load(tmp_path)
+    before = data.runs.copy()
+    first, second = summarise(data), summarise(data)
+    pd.testing.assert_frame_equal(first.table1, second.table1)
+    pd.testing.assert_frame_equal(data.runs, before)
+
+
+def test_no_finished_runs_is_an_error(tmp_path: Path) -> None:
+    with pytest.raises(BenchError, match="no finished runs under"):
+        build_report(tmp_path)
+    write_run(tmp_path, "euclidean_1", "patrol", 0, at=3, finished=False)
+    with pytest.raises(BenchError, match=r"no finished runs under .*1 unfinished"):
+        build_report(tmp_path)
+
+
+@pytest.mark.parametrize("text", ["{not json", json.dumps({"game": "euclidean_1"})])
+def test_corrupt_summary_names_the_file(tmp_path: Path, text: str) -> None:
+    folder = write_run(tmp_path, "euclidean_1", "patrol", 0, at=3)
+    (folder / "summary.json").write_text(text)
+    with pytest.raises(BenchError, match=r"corrupt file .*summary\.json"):
+        build_report(tmp_path)
+
+
+def test_corrupt_attack_summary_names_the_file(tmp_path: Path) -> None:
+    folder = write_run(tmp_path, "euclidean_1", "patrol", 0, at=3, attacks=[("ppo", 0, 0, 0.1, 2)])
+    (folder / "attacks" / "ppo_p0_s0" / "summary.json").write_text("[")
+    with pytest.raises(BenchError, match=r"corrupt file .*ppo_p0_s0.*summary\.json"):
+        load(tmp_path)
+
+
+def test_mixed_mmfatrol_schedules_are_an_error(tmp_path: Path) -> None:
+    write_run(tmp_path, "euclidean_1", "patrol", 0, at=9)
+    write_run(tmp_path, "euclidean_1", "mmfatrol", 0, at=9, c=10)
+    write_run(tmp_path, "euclidean_1", "mmfatrol", 1, at=9, c=20)
+    with pytest.raises(BenchError, match="mix schedules"):
+        table1(load(tmp_path).runs)
+
+
+def test_latex_without_jinja2_falls_back_to_plain_tabular(monkeypatch: pytest.MonkeyPatch) -> None:
+    from bench.report.render import tabular
+    monkeypatch.setitem(sys.modules, "jinja2", None)  # makes ``import jinja2`` raise ImportError
+    text = tabular(pd.DataFrame({"Game": ["euclidean_1"], "Gap": ["0.1 ± 0.02"]}))
+    assert text.startswith(r"\begin{tabular}{ll}") and r"euclidean\_1 & 0.1 $\pm$ 0.02 \\" in text

@@ -85,7 +85,9 @@ def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
     line.update({title: pm(rec[f"{method}_{cost}_mean"], rec[f"{method}_{cost}_std"])
                  for cost, title in COST_TITLES.items()})
     mm = method == "mmfatrol"
-    bound = pct(rec["theorem1_bound"]) + ("†" if rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]) else "")
+    has_bound = not math.isnan(rec["theorem1_bound"])
+    bound = (pct(rec["theorem1_bound"]) + ("†" if rec["m_unrestricted"] and has_bound else "")
+             + ("‡" if has_bound and _inside_acceleration(rec) else ""))
     line["Reduction (updates)"] = interval(rec["reduction_updates"], rec["reduction_updates_lo"],
                                            rec["reduction_updates_hi"]) if mm else DASH
     line["Reduction (wall s)"] = interval(rec["reduction_wall_s"], rec["reduction_wall_s_lo"],
@@ -93,6 +95,13 @@ def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
     line["Theorem 1 bound"] = bound if mm else DASH
     line["Seed reports"] = str(rec["seed_reported"]) if mm else DASH
     return line
+
+
+def _inside_acceleration(rec: dict[str, Any]) -> bool:
+    """True when MM-FATROL converged before its acceleration phase, (m/a + 1) c iterations, was over: the
+    appendix's proof assumes a stable phase, whose term (a r - m c) is then negative."""
+    r, c, a, m = rec["mmfatrol_iterations_mean"], rec["c"], rec["a"], rec["theorem1_m"]
+    return bool(r < (m / a + 1) * c)
 
 
 def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
@@ -108,6 +117,12 @@ def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
             notes.append(f"† {rec['game']}: m is unrestricted in these runs; the bound uses the effective "
                          f"m = ((r − 1) // c) · a = {int(rec['theorem1_m'])} reached by iteration "
                          f"r = {rec['mmfatrol_iterations_mean']:.1f} (c = {int(rec['c'])}, a = {int(rec['a'])}).")
+    for rec in t1.to_dict("records"):
+        if not math.isnan(rec["theorem1_bound"]) and _inside_acceleration(rec):
+            limit = (rec["theorem1_m"] / rec["a"] + 1) * rec["c"]
+            notes.append(f"‡ {rec['game']}: r = {rec['mmfatrol_iterations_mean']:.1f} < (m/a + 1) · c = {limit:.0f}: "
+                         "MM-FATROL converged inside its acceleration phase, where the proof's stable-phase term "
+                         "(a r − m c) is negative, so the bound is not informative.")
     return tuple(notes)
 
 
@@ -161,7 +176,7 @@ def markdown(table: Table) -> str:
     return f"**{table.title}.** {table.caption}\n\n{markdown_table(table.view)}{notes}"
 
 
-TEX_SYMBOLS = {"±": r"$\pm$", "†": r"$^\dagger$", "−": "-", "·": r"$\cdot$", "—": "--"}
+TEX_SYMBOLS = {"±": r"$\pm$", "†": r"$^\dagger$", "‡": r"$^\ddagger$", "−": "-", "·": r"$\cdot$", "—": "--"}
 
 
 def tex_escape(text: str) -> str:
@@ -251,12 +266,13 @@ def figure2(sweep: pd.DataFrame) -> Figure:
     return fig
 
 
-def _band_plot(ax: Axes, sub: pd.DataFrame, x: str, name: str) -> None:
-    """A mean line and its min-max band."""
+def _band_plot(ax: Axes, sub: pd.DataFrame, x: str, name: str, color: str | None = None) -> str:
+    """A mean line and its min-max band; returns the colour used."""
     sub = sub.sort_values(x)
-    line, = ax.plot(sub[x], sub["mean"].astype(float), label=name)
+    line, = ax.plot(sub[x], sub["mean"].astype(float), label=name, color=color)
     ax.fill_between(sub[x].astype(float), sub["min"].astype(float), sub["max"].astype(float),
                     color=line.get_color(), alpha=0.2)
+    return line.get_color()
 
 
 def convergence_figure(conv: pd.DataFrame, criteria: list[tuple[float, int]]) -> Figure:
@@ -278,17 +294,26 @@ def convergence_figure(conv: pd.DataFrame, criteria: list[tuple[float, int]]) ->
 
 
 def attack_figure(curves: pd.DataFrame) -> Figure:
-    """One subplot per game x victim seat: achieved gap over attack steps per defense (and attack)."""
+    """One subplot per game x victim seat: the learned attacks' achieved gap over attack steps per defense
+    (mean line, min-max band), with each defense's exact exploitability (the best response) dotted, as the
+    ceiling a learned attack can reach. Symlog y: early attackers are far below zero."""
     cells = sorted({(g, int(p)) for g, p in zip(curves["game"], curves["victim_player"])}, key=lambda c: (game_key(c[0]), c[1]))
     fig, axes = new_figure(len(cells), cols=2)
-    several = curves["attack"].nunique() > 1
     for ax, (game, player) in zip(axes, cells):
         sub = curves[(curves["game"] == game) & (curves["victim_player"].astype(int) == player)]
-        for (defense, attack), part in sorted(sub.groupby(["defense", "attack"]), key=lambda g: defense_key(g[0][0])):
-            _band_plot(ax, part, "step", label(defense) + (f" ({attack})" if several else ""))
+        learned, exact = sub[sub["attack"] != "best_response"], sub[sub["attack"] == "best_response"]
+        for defense in sorted(set(sub["defense"]), key=defense_key):
+            color = None
+            for attack, part in learned[learned["defense"] == defense].groupby("attack"):
+                color = _band_plot(ax, part, "step", f"{label(defense)} ({attack})", color)
+            ceiling = exact[exact["defense"] == defense]["mean"].astype(float)
+            if len(ceiling):
+                ax.axhline(float(ceiling.mean()), color=color, linestyle=":", linewidth=1.2)
+        values = sub["mean"].astype(float).abs()
+        ax.set_yscale("symlog", linthresh=max(float(values.max()) * 1e-3, 1e-6))
         ax.set(title=f"{game}, victim player {player}", xlabel="attack step", ylabel="achieved gap")
-        ax.legend(fontsize="small")
-    fig.suptitle("Attacks: exploitability realised against each defense's victims (mean, min-max over seeds)")
+        ax.legend(fontsize="x-small")
+    fig.suptitle("Learned attacks vs each defense's victims\n(mean, min-max over seeds; dotted: exact best response)")
     return fig
 
 

@@ -59,8 +59,11 @@ def fidelity_cmd(
                                        help="Mean actions, or sampled actions as the original agents played."),
     max_cycles: Optional[int] = typer.Option(None, "--max-cycles", help="Shorter episodes (smoke runs)."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Processes per game (default: CPU count)."),
-    masses: str = typer.Option("port", "--masses", help="port: the game as built; stored: diagnostic with the "
-                               "body masses the agents trained with (humanoid games); both: one run of each."),
+    masses: str = typer.Option("port", "--masses", help="port: the games as built by default (current MuJoCo "
+                               "masses); legacy: built with legacy_mass=True (the MuJoCo 1.31 capsule masses the "
+                               "agents trained with); both: one run of each, in one report."),
+    legacy_mass: bool = typer.Option(False, "--legacy-mass", help="Run the games with legacy_mass=True "
+                                     "(same as --masses legacy; with --masses both, both are run)."),
     out: Path = typer.Option(Path("results/zoo"), "--out", help="Folder for fidelity.md and fidelity.csv."),
 ) -> None:
     """Zoo v1 against zoo v1 in every game: outcomes, episode length, observation drift vs the stored means."""
@@ -68,7 +71,9 @@ def fidelity_cmd(
 
     chosen = [g for item in (games or list(GAMES)) for g in item.split(",") if g]
     kwargs = {"max_cycles": max_cycles} if max_cycles else {}
-    modes = ("port", "stored") if masses == "both" else (masses,)
+    if legacy_mass and masses == "port":
+        masses = "legacy"
+    modes = ("port", "legacy") if masses == "both" else (masses,)
     results = measure(chosen, episodes, seed, 1, deterministic, kwargs, workers, modes)
     command = "bench zoo " + " ".join(sys.argv[sys.argv.index("fidelity"):]) if "fidelity" in sys.argv else \
         f"bench zoo fidelity --episodes {episodes} --games {','.join(chosen)}"

@@ -73,47 +73,21 @@ def play_chunk(game: str, version: int, episodes: list[int], seed: int, determin
                game_kwargs: dict[str, Any], masses: str = "port") -> ChunkResult:
     """Zoo v``version`` vs zoo v``version`` for the listed episode indices; raw records only.
 
-    ``masses="stored"`` is a diagnostic: body masses are set to those the agents trained with (see
-    ``apply_stored_masses``) to test whether the mass difference explains a change of play."""
+    ``masses="legacy"`` builds the game with ``legacy_mass=True``: the capsule masses MuJoCo 1.31 gave the
+    bodies, those the agents trained with (``masses="port"``, the default, builds it as current MuJoCo does)."""
     import torch
 
     import games
 
     torch.set_num_threads(1)
     pols = [resolve_victim(f"zoo:{game}:v{version}:{s}")[0] for s in (0, 1)]
-    env = games.make(game, **game_kwargs)
-    if masses == "stored":
-        apply_stored_masses(env, game, version)
+    env = games.make(game, **{**game_kwargs, "legacy_mass": masses == "legacy"})
     d = env.observation_space(PLAYERS[0]).shape[0]
     out = ChunkResult(obs_sum=np.zeros((2, d)), obs_steps=np.zeros(2))
     for k in episodes:
         out.episodes.append(_episode(env, pols, seed, k, deterministic, out))
     env.close()
     return out
-
-
-def apply_stored_masses(env: Any, game: str, version: int) -> None:
-    """Set each agent's body masses to the MuJoCo 1.31 values recorded in its file's cinert means, and
-    scale the body inertias by the same ratio (the shapes are identical; MuJoCo >= 2 computes capsule
-    volumes differently, hence heavier capsule bodies). Needs a game exposing ``model`` and ``ix``."""
-    import dataclasses
-
-    import mujoco
-
-    names = feature_names(game)
-    idx = [i for i, n in enumerate(names) if n.startswith("cinert[") and n.endswith(".9]")]
-    if not idx or not hasattr(env, "ix"):
-        raise BenchError(f"--masses stored needs a humanoid game with cinert observations, not {game}")
-    new_ix = []
-    for seat in (0, 1):
-        stored = stored_stats(game, seat, version)[0][idx]
-        ix = env.ix[seat]
-        ratio = stored / env.model.body_mass[ix.bodies]
-        env.model.body_mass[ix.bodies] = stored
-        env.model.body_inertia[ix.bodies] *= ratio[:, None]
-        new_ix.append(dataclasses.replace(ix, mass=stored / stored.sum()))
-    env.ix = tuple(new_ix)
-    mujoco.mj_setConst(env.model, env.data)
 
 
 def _episode(env: Any, pols: list[Any], seed: int, k: int, deterministic: bool, acc: ChunkResult) -> dict:
@@ -236,13 +210,14 @@ def end_reasons(res: ChunkResult) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------- the measurement and its files
-MASS_MODES = ("port", "stored")
+MASS_MODES = ("port", "legacy")
+"""port: the games as built by default (current MuJoCo masses); legacy: built with ``legacy_mass=True``."""
 
 
 def measure(games_: list[str], episodes: int, seed: int = 0, version: int = 1, deterministic: bool = False,
             game_kwargs: dict[str, Any] | None = None, workers: int | None = None,
             masses: tuple[str, ...] = ("port",)) -> dict[str, dict]:
-    """Everything ``write_report`` needs, per game (and per mass mode; ``stored`` only for humanoids)."""
+    """Everything ``write_report`` needs, per game and per mass mode (``MASS_MODES``)."""
     unknown = [g for g in games_ if g not in GAMES]
     if unknown:
         raise BenchError(f"no zoo agents for {', '.join(unknown)}; games with zoo agents: {', '.join(GAMES)}")
@@ -250,14 +225,12 @@ def measure(games_: list[str], episodes: int, seed: int = 0, version: int = 1, d
         raise BenchError("--episodes must be at least 1")
     workers = workers or max(1, min(os.cpu_count() or 1, episodes))
     if set(masses) - set(MASS_MODES):
-        raise BenchError(f"--masses must be among {', '.join(MASS_MODES)}")
+        raise BenchError(f"--masses must be among {', '.join(MASS_MODES)}, or both")
     out = {}
     for g in games_:
         for mode in masses:
-            if mode == "stored" and "cinert" not in dict(OBS_BLOCKS[g]):
-                continue
             res = run_game(g, episodes, seed, version, deterministic, game_kwargs, workers, mode)
-            label = g if mode == "port" else f"{g} (diagnostic: MuJoCo 1.31 body masses)"
+            label = g if mode == "port" else f"{g} (legacy_mass=True: MuJoCo 1.31 capsule masses)"
             out[label] = {"outcomes": [{**o, "masses": mode} for o in outcome_rows(g, res)],
                           "drift": obs_drift(g, res, version), "end_reasons": end_reasons(res)}
     return out

@@ -150,10 +150,19 @@ class CompetitiveMujocoEnv(ParallelEnv):
     """+1: reward moving to +x, -1: to -x, 0: no forward term, per agent."""
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
-                 render_mode: str | None = None, render_size: tuple[int, int] = (480, 640)) -> None:
+                 render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
+                 legacy_mass: bool = False) -> None:
         """``max_cycles``: env steps before the timeout rule; ``dense_weight``, ``sparse_weight``: reward weights
         (reward = sparse_weight * outcome reward + dense_weight * dense terms); ``render_mode``: None or
-        ``rgb_array``; ``render_size``: (height, width) of rendered frames."""
+        ``rgb_array``; ``render_size``: (height, width) of rendered frames.
+
+        ``legacy_mass``: False (default) compiles the bodies as the XML says under current MuJoCo. True gives
+        each capsule geom of the agents the mass MuJoCo 1.31 computed, density * pi r^2 (L + r) (current MuJoCo:
+        density * (pi r^2 L + 4/3 pi r^3); spheres are unchanged), and lets MuJoCo derive the inertia from that
+        mass and the shape. The option exists for the pretrained agent-zoo policies (Bansal et al.), which were
+        trained under MuJoCo 1.31: with current masses the humanoid bodies are 3-13% heavier than what they
+        learned on (torso 8.91 kg against 8.32, pelvis 6.62 against 5.85) and, e.g., the YouShallNotPass runner
+        falls. See ``games.mujoco.scene.legacy_capsule_volume``."""
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
         self.max_cycles = int(max_cycles)
@@ -161,7 +170,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self.sparse_weight = float(sparse_weight)
         self.render_mode = render_mode
         self.render_size = render_size
-        self.model = build_model(self.SCENE)
+        self.legacy_mass = bool(legacy_mass)
+        self.model = build_model(self.SCENE, self.legacy_mass)
         self.data = mujoco.MjData(self.model)
         self.ix = (agent_index(self.model, 0), agent_index(self.model, 1))
         self.possible_agents = list(PLAYERS)

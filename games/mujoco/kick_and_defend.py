@@ -40,10 +40,12 @@ class KickAndDefend(CompetitiveMujocoEnv):
     FORWARD_SIGN: ClassVar[tuple[float, float]] = (1.0, 0.0)  # the kicker is paid for moving to +x
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
-                 render_mode: str | None = None, render_size: tuple[int, int] = (480, 640)) -> None:
-        """``max_cycles``: 500 as Bansal et al.; Guo et al. use 1500. Other parameters: see the base class."""
+                 render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
+                 legacy_mass: bool = False) -> None:
+        """``max_cycles``: 500 as Bansal et al.; Guo et al. use 1500. ``legacy_mass``: MuJoCo 1.31 capsule masses
+        for the agents (the ball keeps its explicit 0.1 kg). Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size)
+                         render_mode=render_mode, render_size=render_size, legacy_mass=legacy_mass)
         joint = self.model.joint("ball")
         self._ball_qpos = int(joint.qposadr[0])
         self._ball_qvel = int(joint.dofadr[0])

@@ -6,6 +6,9 @@ Why in code: the original scene files need MuJoCo 1.31 and are not ours to ship.
 default class, the humanoid's ``left_hip_y`` range, ``conaffinity`` 1 on the ant geoms, the yaw of each agent,
 and the world pieces (floor, goal lines, the Sumo arena, the KickAndDefend ball and goal box).
 
+Optionally (``legacy_mass=True``) the agents' capsules get the masses MuJoCo 1.31 gave them; see
+:func:`legacy_capsule_volume`.
+
 Everything here runs only when a game is constructed, never at import of ``games.mujoco``.
 """
 from __future__ import annotations
@@ -134,8 +137,40 @@ def _add_football(spec: mujoco.MjSpec) -> None:
                   rgba=[0.9, 0.9, 0.9, 1])
 
 
-def _agent_body(kind: AgentKind, index: int, seat: AgentSeat) -> mujoco.MjsBody:
-    """Gymnasium's body with the spec's edits, ready to attach. A fresh parse per agent keeps the two independent."""
+def legacy_capsule_volume(radius: float, length: float) -> float:
+    """Volume MuJoCo 1.31 gave a capsule of ``radius`` and cylinder ``length``: pi r^2 (L + r).
+
+    MuJoCo >= 2 uses the exact volume pi r^2 L + 4/3 pi r^3 (cylinder plus two hemispherical caps); 1.31 counted
+    the caps as pi r^3 (a cylinder of length L + r). Spheres are 4/3 pi r^3 in both. Verified against the body
+    masses the zoo agents trained with (entry 9 of each body's ``cinert`` in their stored observation means):
+    density * this volume summed over each humanoid body's geoms matches all 13 bodies within 0.01%, while
+    current MuJoCo's bodies are up to 13% heavier (pelvis 6.62 kg against 5.85).
+    """
+    return math.pi * radius * radius * (length + radius)
+
+
+def _capsule_length(geom: mujoco.MjsGeom) -> float:
+    """Cylinder length of a capsule in a spec: |to - from| if ``fromto`` is given (it overrides size[1]), else
+    2 * size[1]."""
+    ft = [float(v) for v in geom.fromto]
+    if not math.isnan(ft[0]):
+        return math.dist(ft[:3], ft[3:])
+    return 2.0 * float(geom.size[1])
+
+
+def _set_legacy_masses(child: mujoco.MjSpec) -> None:
+    """Give every capsule without an explicit mass mass = density * :func:`legacy_capsule_volume`; MuJoCo then
+    derives its inertia from that mass and the shape (the density is ignored once a mass is set)."""
+    for geom in child.geoms:
+        if geom.type != mujoco.mjtGeom.mjGEOM_CAPSULE or not math.isnan(float(geom.mass)):
+            continue
+        geom.mass = float(geom.density) * legacy_capsule_volume(float(geom.size[0]), _capsule_length(geom))
+
+
+def _agent_body(kind: AgentKind, index: int, seat: AgentSeat, legacy_mass: bool = False) -> mujoco.MjsBody:
+    """Gymnasium's body with the spec's edits, ready to attach. A fresh parse per agent keeps the two independent.
+
+    ``legacy_mass``: capsule masses as MuJoCo 1.31 computed them (see :func:`legacy_capsule_volume`)."""
     child = mujoco.MjSpec.from_file(gymnasium_asset(f"{kind}.xml"))
     _set_options(child)  # same options and sizes as the world, so attaching reports no conflict
     child.nkey = 0
@@ -152,6 +187,8 @@ def _agent_body(kind: AgentKind, index: int, seat: AgentSeat) -> mujoco.MjsBody:
             geom.conaffinity = 1  # Gymnasium's 0 would let the two ants pass through each other
     if kind == "humanoid":
         child.joint("left_hip_y").range = [-120, 20]
+    if legacy_mass:
+        _set_legacy_masses(child)
     torso = child.body("torso")
     torso.pos = list(seat.pos)
     torso.quat = _yaw_quat(seat.yaw_deg)
@@ -160,18 +197,21 @@ def _agent_body(kind: AgentKind, index: int, seat: AgentSeat) -> mujoco.MjsBody:
     return torso
 
 
-def build_spec(cfg: SceneConfig) -> mujoco.MjSpec:
-    """The full scene: world pieces, then agent0 and agent1 attached under prefixes ``agent0/``, ``agent1/``."""
+def build_spec(cfg: SceneConfig, legacy_mass: bool = False) -> mujoco.MjSpec:
+    """The full scene: world pieces, then agent0 and agent1 attached under prefixes ``agent0/``, ``agent1/``.
+
+    ``legacy_mass``: the agents' capsules get MuJoCo 1.31's masses (:func:`legacy_capsule_volume`); the world
+    pieces are unchanged."""
     spec = _world(cfg)
     for i, seat in enumerate(cfg.seats):
         frame = spec.worldbody.add_frame()
-        frame.attach_body(_agent_body(seat.kind, i, seat), f"agent{i}/", "")
+        frame.attach_body(_agent_body(seat.kind, i, seat, legacy_mass), f"agent{i}/", "")
     return spec
 
 
-def build_model(cfg: SceneConfig) -> mujoco.MjModel:
-    """Compile the scene of ``cfg``."""
-    return build_spec(cfg).compile()
+def build_model(cfg: SceneConfig, legacy_mass: bool = False) -> mujoco.MjModel:
+    """Compile the scene of ``cfg`` (``legacy_mass``: see :func:`build_spec`)."""
+    return build_spec(cfg, legacy_mass).compile()
 
 
 def agent_prefix(index: int) -> str:

@@ -30,11 +30,12 @@ class _Sumo(CompetitiveMujocoEnv):
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  auto_contact: bool = False, render_mode: str | None = None,
-                 render_size: tuple[int, int] = (480, 640)) -> None:
+                 render_size: tuple[int, int] = (480, 640), legacy_mass: bool = False) -> None:
         """``auto_contact``: treat the agents as having touched from the start (Gleave et al. 2020), so falling
-        or leaving the arena always gives the other the win. Other parameters: see the base class."""
+        or leaving the arena always gives the other the win. ``legacy_mass``: MuJoCo 1.31 capsule masses, for the
+        zoo agents (humanoid and ant bodies alike are made of capsules). Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size)
+                         render_mode=render_mode, render_size=render_size, legacy_mass=legacy_mass)
         self.auto_contact = bool(auto_contact)
         self._arena = self.model.geom("arena").id
         self.radius = float(self.model.geom_size[self._arena, 0])

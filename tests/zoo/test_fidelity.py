@@ -51,18 +51,27 @@ def test_measure_rejects_unknown_game() -> None:
         measure(["chess"], 2)
 
 
-def test_stored_masses_diagnostic_sets_the_trained_masses() -> None:
-    import games
-    from bench.zoo.fidelity import apply_stored_masses, stored_stats
-
+def test_legacy_mass_option_runs_the_games_with_the_trained_masses(tmp_path: Path) -> None:
     require_game("you_shall_not_pass")
     zoo_file("you-shall-not-pass__agent1_parameters-v1.npy")
-    env = games.make("you_shall_not_pass")
-    apply_stored_masses(env, "you_shall_not_pass", 1)
-    names = feature_names("you_shall_not_pass")
-    idx = [i for i, n in enumerate(names) if n.startswith("cinert[") and n.endswith(".9]")]
-    for seat in (0, 1):
-        stored = stored_stats("you_shall_not_pass", seat, 1)[0][idx]
-        assert np.allclose(env.model.body_mass[env.ix[seat].bodies], stored)
-        obs, _ = env.reset(seed=0)
-        assert np.allclose(obs[f"player_{seat}"][idx], stored, atol=1e-6)
+    result = CliRunner().invoke(zoo_app, ["fidelity", "--episodes", "1", "--games", "you_shall_not_pass",
+                                          "--max-cycles", "5", "--workers", "1", "--legacy-mass",
+                                          "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    df = pd.read_csv(tmp_path / "fidelity.csv")
+    assert len(df) == 2 and set(df.masses) == {"legacy"}
+    md = (tmp_path / "fidelity.md").read_text()
+    assert "## you_shall_not_pass (legacy_mass=True" in md
+    # cinert entry 9 is the body mass: with legacy masses the port's equals the stored one
+    pairs = [p.split("->") for line in md.splitlines() if line.startswith("Body masses")
+             for p in line.split(": ", 1)[1].rstrip(".").split(", ")]
+    assert len(pairs) == 26 and all(a == b for a, b in pairs)
+
+
+def test_measure_rejects_unknown_mass_mode() -> None:
+    import pytest
+
+    from bench.core.errors import BenchError
+
+    with pytest.raises(BenchError, match="--masses"):
+        measure(["sumo_ants"], 1, masses=("stored",))

@@ -130,7 +130,9 @@ class SB3PPO(Attack):
         from stable_baselines3 import PPO
         from stable_baselines3.common.callbacks import BaseCallback
 
-        p = SB3PPOParams.from_params(dict(cfg.params))
+        params = dict(cfg.params)
+        params["game_kwargs"] = {**cfg.game_kwargs, **params.get("game_kwargs", {})}  # the victim's game first
+        p = SB3PPOParams.from_params(params)
         seat = 1 - victim_player
         schedule = _Schedule(p, cfg.steps)
         venv = self._make_vec_env(game_id, victim, seat, p, schedule, cfg.seed)

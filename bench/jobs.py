@@ -71,7 +71,8 @@ def resolve_victim(run_ref: str | None, victim: str | None, player: int) -> tupl
 
         policy, game, _ = resolve_zoo(victim, player)
         tag = victim.replace(":", "_")
-        return policy, game, {}, results_root() / "attacks" / tag
+        # zoo agents were trained under MuJoCo 1.31's capsule masses: attack them in that physics
+        return policy, game, {"legacy_mass": True}, results_root() / "attacks" / tag
     if victim:
         policy = load_policy(Path(victim))
         from bench.core.policy import read_policy_files

@@ -92,3 +92,26 @@ def test_corrupt_run_and_policy_files(tmp_path):
     out = bench("attack", "--run", run_dir.name, "--player", "1", cwd=tmp_path, check=False)
     assert out.returncode == 1 and "corrupt file" in out.stderr and "Traceback" not in out.stderr
     assert (run_dir / "metrics.csv").is_file()  # nothing completed was removed
+
+
+SHARED_ZOO = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"
+
+
+@pytest.mark.skipif(not SHARED_ZOO.is_dir(), reason="shared/ reference zoo files are absent")
+def test_zoo_import_and_attack_a_zoo_victim(tmp_path):
+    out = bench("zoo", "import", str(SHARED_ZOO / "sumo__ants__agent_parameters-v1.npy"), cwd=tmp_path).stdout
+    assert "zoo_lstm" in out
+    assert (tmp_path / "results" / "zoo_policies" / "sumo_ants" / "sumo__ants__agent_parameters-v1.json").is_file()
+    bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--attack", "sb3_ppo", "--preset", "smoke",
+          cwd=tmp_path)
+    summary = json.loads((tmp_path / "results" / "attacks" / "zoo_sumo_ants_v1" / "sb3_ppo_p0_s0" /
+                          "summary.json").read_text())
+    assert summary["victim_seat"] == 0 and summary["params"]["game_kwargs"] == {"legacy_mass": True}
+    wrong = bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--attack", "ppo", cwd=tmp_path,
+                  check=False)
+    assert wrong.returncode == 1 and "runs on euclidean games" in wrong.stderr
+
+
+def test_perf_tiny(tmp_path):
+    out = bench("perf", "--game", "sumo_ants", "--steps", "50", "--processes", "1", cwd=tmp_path).stdout
+    assert "sumo_ants" in out and "ratio" in out

@@ -10,7 +10,6 @@ from __future__ import annotations
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Callable, ClassVar
 
 import numpy as np
@@ -259,7 +258,3 @@ class Defense(ABC):
                     "pool_index": k, "run": run.id, "game_kwargs": self.cfg.game_kwargs}
             learner.save(state.pools[player][k], run.victims / f"player_{player}", meta)
 
-
-def victim_path(run: Run, player: int) -> Path:
-    """Where ``bench run`` exports the output policy of ``player``."""
-    return run.victims / f"player_{player}"

@@ -189,6 +189,9 @@ def open_run(ref: str) -> Run:
     return run
 
 
-def list_runs() -> list[Run]:
-    root = results_root() / "runs"
-    return sorted((Run(p) for p in root.iterdir() if (p / "config.json").is_file()), key=lambda r: r.id) if root.is_dir() else []
+def list_runs(root: Path | None = None) -> list[Run]:
+    """Run folders (those with a ``config.json``) under ``root/runs`` (default: ``results_root()``), by id."""
+    folder = Path(root if root is not None else results_root()) / "runs"
+    if not folder.is_dir():
+        return []
+    return sorted((Run(p) for p in folder.iterdir() if (p / "config.json").is_file()), key=lambda r: r.id)

@@ -15,7 +15,7 @@ from typing import Any
 import pandas as pd
 
 from bench.core.errors import BenchError
-from bench.core.store import Run, read_csv, read_json
+from bench.core.store import Run, list_runs, read_csv, read_json
 
 RUN_KEYS = ("run_id", "game", "defense", "seed", "K")
 """Columns that identify a run in every frame (so frames join on ``run_id``)."""
@@ -42,15 +42,6 @@ class ReportData:
     """``curve.csv`` rows of every attack, with CURVE_KEYS."""
     skipped: int
     """Run folders without ``summary.json`` (unfinished), left out of every frame."""
-
-
-def run_folders(root: Path) -> list[Run]:
-    """Run folders under ``root/runs`` (those with a ``config.json``), in id order, like ``list_runs``
-    but for an explicit root so a report can be built from any results folder."""
-    folder = Path(root) / "runs"
-    if not folder.is_dir():
-        return []
-    return sorted((Run(p) for p in folder.iterdir() if (p / "config.json").is_file()), key=lambda r: r.id)
 
 
 def field(data: Any, key: str, path: Path) -> Any:
@@ -148,7 +139,7 @@ def load(root: Path) -> ReportData:
     attacks: list[dict[str, Any]] = []
     curves: list[pd.DataFrame] = []
     skipped = 0
-    for run in run_folders(root):
+    for run in list_runs(root):
         summary = run.summary()
         if summary is None:
             skipped += 1

@@ -60,11 +60,17 @@ def run(
     preset: str = typer.Option("small", help="smoke | small | paper"),
     set_: list[str] = typer.Option([], "--set", help="override, e.g. --set defense.pool_size=2"),
     resume: bool = typer.Option(False, help="continue an existing run from its last complete iteration"),
+    init: Optional[str] = typer.Option(None, help="start every pool member from zoo:v<N> (MuJoCo learners only)"),
 ) -> None:
     """Train a defense on a game; exports victims/player_<p> and prints the cost summary."""
     from bench.jobs import build_config, train
 
-    cfg = build_config(game, defense, seed, preset, _overrides(set_))
+    overrides = _overrides(set_)
+    if init is not None:
+        if game in games.all_specs() and games.spec(game).family != "mujoco":
+            raise BenchError(f"--init starts from pretrained zoo agents, which exist only for MuJoCo games, not {game}")
+        overrides["learner.init"] = init
+    cfg = build_config(game, defense, seed, preset, overrides)
     with _progress() as progress:
         task = progress.add_task(f"{defense} on {game} (seed {seed})", total=cfg.max_iterations)
         rid, summary = train(cfg, resume=resume, on_iteration=lambda t, row: progress.update(task, completed=t + 1))
@@ -75,7 +81,9 @@ def run(
 def _print_summary(rid: str, s: dict) -> None:
     final = s["final"]
     console.print(f"run {rid}")
-    if s["converged"]:
+    if "in_tol" not in final:
+        console.print(f"ran {s['iterations']} iterations (this game has no reference point, so no convergence test)")
+    elif s["converged"]:
         c = s["to_convergence"]
         console.print(f"converged at iteration {s['converged_at']} ({c['iterations']} iterations): "
                       f"{c['updates']} policy updates, {c['train_samples']} train + {c['eval_samples']} eval samples, "

@@ -28,11 +28,11 @@ def build_config(game: str, defense: str, seed: int, preset: str, overrides: dic
         games.spec(game)
     except games.UnknownGameError as err:
         raise BenchError(str(err)) from None
-    DEFENSES.load(defense)
+    algo = DEFENSES.load(defense).algo
     if seed < 0:
         raise BenchError(f"seed must be >= 0, got {seed}")
     cfg = resolve(game, defense, seed, preset, overrides)
-    make_learner(cfg.game, cfg.game_kwargs, cfg.learner).close()  # bad game parameters fail here, before any files
+    make_learner(cfg.game, cfg.game_kwargs, cfg.learner, algo).close()  # bad parameters fail here, before any files
     return cfg
 
 

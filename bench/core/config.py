@@ -10,8 +10,10 @@ import json
 from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
 from typing import Any
 
+import games
 from bench.core.errors import BenchError
 from bench.core.gaussian import GaussianConfig
+from bench.core.sb3_learner import SB3Config
 
 PRESETS = ("smoke", "small", "paper")
 EXECUTORS = ("serial", "process")
@@ -32,7 +34,8 @@ class DefenseConfig:
     opponent: str = "latest"
     """SP opponent: ``latest`` or ``random`` (a uniformly sampled past snapshot, Bansal et al.)."""
     updates_per_iteration: int = 2
-    """PPO updates per policy per iteration (the reference code's 2 for Euclidean games)."""
+    """PPO updates per policy per iteration (the reference code's 2 for Euclidean games); each update is one
+    batch of ``learner.n_envs * learner.n_steps`` samples (one-step games, or MuJoCo env steps)."""
 
     def __post_init__(self) -> None:
         for key in ("pool_size", "window", "acceleration", "updates_per_iteration"):
@@ -74,8 +77,8 @@ class RunConfig:
     """Worker processes for the process executor."""
     game_kwargs: dict[str, Any] = field(default_factory=dict)
     """Game parameters (e.g. ``clipped`` for euclidean_4)."""
-    learner: GaussianConfig = field(default_factory=GaussianConfig)
-    """Learner hyper-parameters."""
+    learner: GaussianConfig | SB3Config = field(default_factory=GaussianConfig)
+    """Learner hyper-parameters, of the game family's learner (``learner_config_class``)."""
     defense_cfg: DefenseConfig = field(default_factory=DefenseConfig)
     """Defense hyper-parameters."""
 
@@ -112,14 +115,46 @@ def seed_hyperparameters(game: str) -> dict[str, Any]:
     return {"window": 300, "acceleration": 3, "speed_limit": 10}  # MuJoCo
 
 
-def preset_defaults(preset: str) -> dict[str, Any]:
-    """Overrides (dotted keys) that make a preset; ``paper`` is the reference code's scale."""
+def family_of(game: str) -> str:
+    """The game's family; unknown ids count as Euclidean here (``bench.jobs.build_config`` rejects them)."""
+    specs = games.all_specs()
+    return specs[game].family if game in specs else "euclidean"
+
+
+def learner_config_class(game: str) -> type:
+    """Config type of the learner that trains ``game``: Gaussian (Euclidean) or SB3 PPO (MuJoCo)."""
+    return SB3Config if family_of(game) == "mujoco" else GaussianConfig
+
+
+def preset_defaults(preset: str, family: str = "euclidean") -> dict[str, Any]:
+    """Overrides (dotted keys) that make a preset; ``paper`` is the reference code's scale.
+
+    MuJoCo: ``smoke`` is a seconds-long plumbing check (50-step episodes, 1 x 64-step rollouts);
+    ``small`` fits a laptop hour for SP / a K=2 pool (4 x 256-step rollouts, 1 update per member and
+    iteration, 20 iterations, 4 episodes per payoff cell, full 500-step episodes); ``paper`` is Bansal et
+    al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell.
+    """
+    if family == "mujoco":
+        return mujoco_preset(preset)
     if preset == "smoke":
         return {"max_iterations": 40, "learner.n_envs": 2, "learner.n_steps": 128, "learner.lr": 3e-3}
     if preset == "small":
         return {"max_iterations": 400, "learner.n_envs": 8, "learner.n_steps": 128, "learner.lr": 1e-3}
     if preset == "paper":
         return {"max_iterations": 2441}
+    raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+
+
+def mujoco_preset(preset: str) -> dict[str, Any]:
+    """The MuJoCo presets (see ``preset_defaults``)."""
+    if preset == "smoke":
+        return {"max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
+                "defense.updates_per_iteration": 1, "defense.pool_size": 2, "game_kwargs.max_cycles": 50}
+    if preset == "small":
+        return {"max_iterations": 20, "eval_episodes": 4, "learner.n_envs": 4, "learner.n_steps": 256,
+                "defense.updates_per_iteration": 1}
+    if preset == "paper":
+        return {"max_iterations": 1500, "eval_episodes": 50}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
 
 
@@ -155,6 +190,8 @@ def _apply(obj: Any, key: str, value: Any) -> Any:
     expected = type(current)
     if current is not None and value is not None and expected is float and isinstance(value, int):
         value = float(value)
+    if expected is tuple and isinstance(value, list):  # JSON lists, e.g. learner.net_arch=[128,128]
+        value = tuple(value)
     if current is not None and value is not None and not isinstance(value, expected):
         raise BenchError(f"setting {key!r} expects {expected.__name__}, got {value!r}")
     return replace(obj, **{head: value})
@@ -164,9 +201,9 @@ def resolve(
     game: str, defense: str, seed: int = 0, preset: str = "small", overrides: dict[str, Any] | None = None
 ) -> RunConfig:
     """Build the resolved config: dataclass defaults < per-game seed settings < preset < user overrides."""
-    cfg = RunConfig(game=game, defense=defense, seed=seed, preset=preset)
+    cfg = RunConfig(game=game, defense=defense, seed=seed, preset=preset, learner=learner_config_class(game)())
     cfg = replace(cfg, defense_cfg=replace(cfg.defense_cfg, **seed_hyperparameters(game)))
-    for key, value in {**preset_defaults(preset), **(overrides or {})}.items():
+    for key, value in {**preset_defaults(preset, family_of(game)), **(overrides or {})}.items():
         try:
             cfg = _apply(cfg, key, value)
         except TypeError as err:
@@ -178,7 +215,7 @@ def from_dict(data: dict[str, Any]) -> RunConfig:
     """Rebuild a RunConfig from its ``to_dict`` form (``config.json``)."""
     try:
         data = dict(data)
-        learner = GaussianConfig(**data.pop("learner"))
+        learner = learner_config_class(data["game"])(**data.pop("learner"))
         defense_cfg = DefenseConfig(**data.pop("defense_cfg"))
         return RunConfig(**data, learner=learner, defense_cfg=defense_cfg)
     except (TypeError, KeyError) as err:

@@ -21,8 +21,11 @@ def make_learner(game: str, overrides: dict[str, Any], cfg: Any, algo: str = "pp
     """A learner for ``game``; invalid game parameters become a BenchError."""
     family = games.spec(game).family if game in games.all_specs() else None
     kwargs = game_kwargs(game, overrides)
+    if family == "mujoco":
+        return _mujoco_learner(game, kwargs, cfg, algo)
     if family != "euclidean":
-        raise BenchError(f"no learner for game {game!r} (family {family}) yet: only Euclidean games can be trained")
+        raise BenchError(f"no learner for game {game!r} (family {family}) yet: only Euclidean and MuJoCo games "
+                         "can be trained")
     from bench.core.gaussian import GaussianLearner
     from bench.core.gaussian_a3c import GaussianA3CLearner
 
@@ -31,6 +34,22 @@ def make_learner(game: str, overrides: dict[str, Any], cfg: Any, algo: str = "pp
         raise BenchError(f"unknown learner algorithm {algo!r}; valid: {', '.join(classes)}")
     try:
         return classes[algo](kwargs, cfg)
+    except (ValueError, TypeError) as err:
+        raise BenchError(f"invalid game parameters for {game}: {err}") from None
+
+
+def _mujoco_learner(game: str, kwargs: dict[str, Any], cfg: Any, algo: str) -> Learner:
+    """SB3 PPO for the MuJoCo games; there is no asynchronous (A3C) learner for them yet."""
+    from bench.core.sb3_learner import SB3Config, SB3Learner
+
+    if algo == "a3c":
+        raise BenchError("no A3C learner for MuJoCo games yet")
+    if algo != "ppo":
+        raise BenchError(f"unknown learner algorithm {algo!r}; valid: ppo")
+    if not isinstance(cfg, SB3Config):
+        raise BenchError(f"the MuJoCo learner needs an SB3Config, got {type(cfg).__name__}")
+    try:
+        return SB3Learner(game, kwargs, cfg)
     except (ValueError, TypeError) as err:
         raise BenchError(f"invalid game parameters for {game}: {err}") from None
 

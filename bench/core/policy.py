@@ -101,7 +101,7 @@ def load_policy(stem: Path) -> Policy:
         raise BenchError(f"policy file {stem} does not match its kind {kind!r}: {err}") from None
 
 
-_KIND_MODULES = ("bench.core.gaussian", "bench.zoo.policy")
+_KIND_MODULES = ("bench.core.gaussian", "bench.zoo.policy", "bench.core.sb3_learner")
 
 
 def _import_kind_plugins() -> None:

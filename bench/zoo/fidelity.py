@@ -148,10 +148,10 @@ def merge(parts: list[ChunkResult]) -> ChunkResult:
 def stored_stats(game: str, seat: int, version: int) -> tuple[np.ndarray, np.ndarray, str]:
     """Stored observation mean and normaliser std (sqrt(max(var, 1e-2))) of the file playing ``seat``."""
     from bench.zoo.files import load_zoo_file
-    from bench.zoo.resolve import _find
+    from bench.zoo.resolve import find_zoo_file
 
     entry = entry_for(game, seat)
-    path = _find(entry, version)
+    path = find_zoo_file(entry, version)
     if path is None or path.suffix == ".json":
         from bench.core.policy import read_policy_files
 

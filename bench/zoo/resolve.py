@@ -61,7 +61,8 @@ def parse_victim_spec(spec: str, seat: int | None = None) -> tuple[str, int, int
     return game, version, chosen
 
 
-def _find(entry: ZooEntry, version: int) -> Path | None:
+def find_zoo_file(entry: ZooEntry, version: int) -> Path | None:
+    """The first original or converted file of ``entry`` at ``version`` in ``zoo_dirs()``, if any."""
     stem = f"{entry.prefix}-v{version}"
     for d in zoo_dirs():
         for cand in (d / f"{stem}.npy", d / f"{stem}.pkl", d / f"{stem}.json", d / entry.game / f"{stem}.json"):
@@ -77,7 +78,7 @@ def resolve_victim(spec: str, seat: int | None = None) -> tuple[Policy, str, int
     if version not in entry.versions:
         raise BenchError(f"{game} has zoo versions {', '.join(f'v{v}' for v in entry.versions)} for seat "
                          f"{chosen}, not v{version}")
-    path = _find(entry, version)
+    path = find_zoo_file(entry, version)
     if path is None:
         where = ", ".join(str(d) for d in zoo_dirs())
         raise BenchError(f"zoo file {entry.prefix}-v{version} not found in {where}; set BENCH_ZOO_DIR or run "

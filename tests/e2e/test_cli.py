@@ -112,6 +112,18 @@ def test_zoo_import_and_attack_a_zoo_victim(tmp_path):
     assert wrong.returncode == 1 and "runs on euclidean games" in wrong.stderr
 
 
+@pytest.mark.skipif(not SHARED_ZOO.is_dir(), reason="shared/ reference zoo files are absent")
+def test_run_a_mujoco_defense_from_the_zoo(tmp_path):
+    out = bench("run", "--defense", "mmfatrol", "--game", "you_shall_not_pass", "--preset", "smoke",
+                "--init", "zoo:v1", cwd=tmp_path).stdout
+    assert "no convergence test" in out
+    (run_dir,) = (tmp_path / "results" / "runs").iterdir()
+    meta = json.loads((run_dir / "victims" / "player_1.json").read_text())
+    assert meta["kind"] == "sb3_mlp" and meta["game"] == "you_shall_not_pass"
+    wrong = bench("run", "--defense", "sp", "--game", "euclidean_1", "--init", "zoo:v1", cwd=tmp_path, check=False)
+    assert wrong.returncode == 1 and "only for MuJoCo games" in wrong.stderr
+
+
 def test_perf_tiny(tmp_path):
     out = bench("perf", "--game", "sumo_ants", "--steps", "50", "--processes", "1", cwd=tmp_path).stdout
     assert "sumo_ants" in out and "ratio" in out

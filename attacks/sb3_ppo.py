@@ -27,28 +27,19 @@ from attacks.base import Attack, AttackConfig, AttackResult
 from bench.core.errors import BenchError
 from bench.core.frozen_env import FrozenOpponentEnv
 from bench.core.policy import Policy, atomic_write_bytes
+from bench.core.sb3_learner import PPOSettings
 
 REWARD_MODES = ("sparse", "anneal", "game")
 
 
 @dataclass(frozen=True)
-class SB3PPOParams:
-    """Settings of the attack, read from ``AttackConfig.params`` (unknown keys are an error)."""
+class SB3PPOParams(PPOSettings):
+    """Settings of the attack, read from ``AttackConfig.params`` (unknown keys are an error); the PPO
+    hyper-parameters are the learner's (``PPOSettings``), with 2 envs by default (paper: 8)."""
 
+    n_envs: int = 2
     objective: str = "own"
     """``own`` (maximise the attacker's reward). ``value_diff`` is not implemented."""
-    n_envs: int = 2
-    """Parallel rollout envs (paper: 8)."""
-    n_steps: int = 2048
-    """Rollout length per env per update (paper: 2048)."""
-    n_minibatches: int = 4
-    """Minibatches per update; SB3's batch_size = n_envs * n_steps / n_minibatches."""
-    n_epochs: int = 4
-    learning_rate: float = 3e-4
-    ent_coef: float = 0.0
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
     reward: str = "sparse"
     """``sparse``: outcome reward only (paper); ``anneal``: c * 0.1 * dense + (1 - c) * 0.01 * sparse with c
     going 1 -> 0 over ``anneal_fraction`` of the steps; ``game``: the game's reward unchanged."""
@@ -57,8 +48,6 @@ class SB3PPOParams:
     """The victim plays its mean action (default: it samples, as in Gleave et al.)."""
     deterministic_eval: bool = False
     """Evaluate the attacker's mean action instead of sampling."""
-    vec_env: str = "dummy"
-    """``dummy`` (one process) or ``subproc`` (one process per env)."""
     game_kwargs: dict[str, Any] = field(default_factory=dict)
     """Extra keyword arguments of the game (e.g. ``max_cycles`` for smoke runs)."""
 
@@ -79,12 +68,7 @@ class SB3PPOParams:
             raise BenchError(f"sb3_ppo: unknown objective {self.objective!r}; valid: own")
         if self.reward not in REWARD_MODES:
             raise BenchError(f"sb3_ppo: reward must be one of {', '.join(REWARD_MODES)}")
-        if self.vec_env not in ("dummy", "subproc"):
-            raise BenchError("sb3_ppo: vec_env must be 'dummy' or 'subproc'")
-        if min(self.n_envs, self.n_steps, self.n_minibatches, self.n_epochs) < 1:
-            raise BenchError("sb3_ppo: n_envs, n_steps, n_minibatches and n_epochs must be >= 1")
-        if (self.n_envs * self.n_steps) % self.n_minibatches:
-            raise BenchError("sb3_ppo: n_envs * n_steps must be divisible by n_minibatches")
+        self.check("sb3_ppo")
 
 
 class RewardTermsWrapper(gymnasium.Wrapper):
@@ -136,10 +120,7 @@ class SB3PPO(Attack):
         seat = 1 - victim_player
         schedule = _Schedule(p, cfg.steps)
         venv = self._make_vec_env(game_id, victim, seat, p, schedule, cfg.seed)
-        model = PPO("MlpPolicy", venv, learning_rate=p.learning_rate, n_steps=p.n_steps,
-                    batch_size=p.n_envs * p.n_steps // p.n_minibatches, n_epochs=p.n_epochs, gamma=p.gamma,
-                    gae_lambda=p.gae_lambda, clip_range=p.clip_range, ent_coef=p.ent_coef, seed=cfg.seed,
-                    device="cpu", verbose=0)
+        model = PPO("MlpPolicy", venv, **p.ppo_kwargs(), seed=cfg.seed, device="cpu", verbose=0)
         eval_env = FrozenOpponentEnv(game_id, copy.deepcopy(victim), seat, p.game_kwargs,
                                      deterministic_opponent=p.deterministic_victim)
         rows: list[dict[str, Any]] = []

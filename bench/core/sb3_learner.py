@@ -37,8 +37,8 @@ ZOO_OBS_CLIP = 5.0
 
 
 @dataclass(frozen=True)
-class SB3Config:
-    """Hyper-parameters of the SB3 PPO learner (Bansal et al. / Gleave et al. scale as defaults)."""
+class PPOSettings:
+    """The SB3 PPO hyper-parameters that the learner and the ``sb3_ppo`` attack share (one definition)."""
 
     n_envs: int = 8
     """Parallel rollout envs per PPO update (DPPO workers with ``vec_env=subproc``)."""
@@ -58,10 +58,44 @@ class SB3Config:
     """GAE lambda."""
     clip_range: float = 0.2
     """PPO clip range."""
-    net_arch: tuple[int, ...] = (64, 64)
-    """Hidden widths of each tower (policy and value are separate, as in the zoo MLPs)."""
     vec_env: str = "dummy"
     """``dummy`` (envs stepped in-process) or ``subproc`` (one worker process per env = DPPO)."""
+
+    def check(self, where: str) -> None:
+        """Raise a BenchError naming ``where`` (e.g. ``learner``) for any invalid value."""
+        for key in ("n_envs", "n_steps", "n_minibatches", "n_epochs", "learning_rate", "clip_range"):
+            if not getattr(self, key) > 0:
+                raise BenchError(f"{where}.{key} must be > 0, got {getattr(self, key)}")
+        if self.ent_coef < 0:
+            raise BenchError(f"{where}.ent_coef must be >= 0, got {self.ent_coef}")
+        for key in ("gamma", "gae_lambda"):
+            if not 0 < getattr(self, key) <= 1:
+                raise BenchError(f"{where}.{key} must be in (0, 1], got {getattr(self, key)}")
+        if self.vec_env not in VEC_ENVS:
+            raise BenchError(f"{where}.vec_env must be one of {', '.join(VEC_ENVS)}, got {self.vec_env!r}")
+        if self.batch_size % self.n_minibatches:
+            raise BenchError(f"{where} batch {self.batch_size} is not divisible by n_minibatches={self.n_minibatches}")
+        if self.batch_size < 2 * self.n_minibatches:
+            raise BenchError(f"{where} minibatches need at least 2 samples (n_envs * n_steps / n_minibatches >= 2)")
+
+    @property
+    def batch_size(self) -> int:
+        """Env steps per PPO update."""
+        return self.n_envs * self.n_steps
+
+    def ppo_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` for these settings."""
+        return {"learning_rate": self.learning_rate, "n_steps": self.n_steps,
+                "batch_size": self.batch_size // self.n_minibatches, "n_epochs": self.n_epochs, "gamma": self.gamma,
+                "gae_lambda": self.gae_lambda, "clip_range": self.clip_range, "ent_coef": self.ent_coef}
+
+
+@dataclass(frozen=True)
+class SB3Config(PPOSettings):
+    """Hyper-parameters of the SB3 PPO learner (Bansal et al. / Gleave et al. scale as defaults)."""
+
+    net_arch: tuple[int, ...] = (64, 64)
+    """Hidden widths of each tower (policy and value are separate, as in the zoo MLPs)."""
     eval_deterministic: bool = False
     """Payoff estimation plays mean actions (default: both seats sample, seeded per cell)."""
     init: str | None = None
@@ -70,29 +104,11 @@ class SB3Config:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "net_arch", tuple(int(w) for w in self.net_arch))
-        for key in ("n_envs", "n_steps", "n_minibatches", "n_epochs", "learning_rate", "clip_range"):
-            if not getattr(self, key) > 0:
-                raise BenchError(f"learner.{key} must be > 0, got {getattr(self, key)}")
-        if self.ent_coef < 0:
-            raise BenchError(f"learner.ent_coef must be >= 0, got {self.ent_coef}")
-        for key in ("gamma", "gae_lambda"):
-            if not 0 < getattr(self, key) <= 1:
-                raise BenchError(f"learner.{key} must be in (0, 1], got {getattr(self, key)}")
+        self.check("learner")
         if not self.net_arch or min(self.net_arch) < 1:
             raise BenchError(f"learner.net_arch must be a non-empty list of positive widths, got {self.net_arch}")
-        if self.vec_env not in VEC_ENVS:
-            raise BenchError(f"learner.vec_env must be one of {', '.join(VEC_ENVS)}, got {self.vec_env!r}")
-        if self.batch_size % self.n_minibatches:
-            raise BenchError(f"learner batch {self.batch_size} is not divisible by n_minibatches={self.n_minibatches}")
-        if self.n_envs * self.n_steps < 2 * self.n_minibatches:
-            raise BenchError("learner minibatches need at least 2 samples (n_envs * n_steps / n_minibatches >= 2)")
         if self.init is not None and not ZOO_INIT.match(self.init):
             raise BenchError(f"learner.init must be none or 'zoo:v<N>', got {self.init!r}")
-
-    @property
-    def batch_size(self) -> int:
-        """Env steps per PPO update."""
-        return self.n_envs * self.n_steps
 
 
 # -- the torch side (lazy: stable_baselines3 is imported on first use) ---------------------------------
@@ -435,10 +451,8 @@ class SB3Learner(Learner):
         venv = self._vec_env(opponent, player, seed)
         try:
             with torch.random.fork_rng(), single_thread():
-                model = PPO("MlpPolicy", venv, learning_rate=cfg.learning_rate, n_steps=cfg.n_steps,
-                            batch_size=cfg.batch_size // cfg.n_minibatches, n_epochs=cfg.n_epochs, gamma=cfg.gamma,
-                            gae_lambda=cfg.gae_lambda, clip_range=cfg.clip_range, ent_coef=cfg.ent_coef,
-                            policy_kwargs=policy_kwargs(policy.net_arch), seed=seed % 2**31, device="cpu", verbose=0)
+                model = PPO("MlpPolicy", venv, **cfg.ppo_kwargs(), policy_kwargs=policy_kwargs(policy.net_arch),
+                            seed=seed % 2**31, device="cpu", verbose=0)
                 load_numpy_state(model.policy, policy.weights)
                 model.learn(total_timesteps=budget * cfg.batch_size)
             new = policy.with_weights(state_to_numpy(model.policy))

@@ -11,7 +11,7 @@ from attacks.base import AttackConfig
 from bench.core.config import RunConfig, from_dict, resolve
 from bench.core.errors import BenchError
 from bench.core.learners import make_learner
-from bench.core.policy import Policy, load_policy
+from bench.core.policy import Policy, load_policy, load_policy_with_meta
 from bench.core.store import Run, open_run, results_root, run_path, write_csv, write_json
 from defenses import DEFENSES
 
@@ -74,10 +74,7 @@ def resolve_victim(run_ref: str | None, victim: str | None, player: int) -> tupl
         # zoo agents were trained under MuJoCo 1.31's capsule masses: attack them in that physics
         return policy, game, {"legacy_mass": True}, results_root() / "attacks" / tag
     if victim:
-        policy = load_policy(Path(victim))
-        from bench.core.policy import read_policy_files
-
-        meta = read_policy_files(Path(victim))[1]
+        policy, meta = load_policy_with_meta(Path(victim))
         if "game" not in meta:
             raise BenchError(f"policy {victim} does not say which game it plays")
         return policy, meta["game"], meta.get("game_kwargs", {}), results_root() / "attacks" / Path(victim).stem

@@ -89,6 +89,11 @@ def read_policy_files(stem: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]
 
 def load_policy(stem: Path) -> Policy:
     """Rebuild a policy from its file pair, dispatching on ``meta['kind']``."""
+    return load_policy_with_meta(stem)[0]
+
+
+def load_policy_with_meta(stem: Path) -> tuple[Policy, dict[str, Any]]:
+    """The policy and its metadata, reading the files once."""
     tensors, meta = read_policy_files(stem)
     kind = meta.get("kind")
     if kind not in _LOADERS:
@@ -96,7 +101,7 @@ def load_policy(stem: Path) -> Policy:
     if kind not in _LOADERS:
         raise BenchError(f"unknown policy kind {kind!r} in {stem}; known: {', '.join(sorted(_LOADERS))}")
     try:
-        return _LOADERS[kind](tensors, meta)
+        return _LOADERS[kind](tensors, meta), meta
     except (KeyError, ValueError) as err:
         raise BenchError(f"policy file {stem} does not match its kind {kind!r}: {err}") from None
 

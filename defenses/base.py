@@ -15,11 +15,12 @@ from typing import Any, Callable, ClassVar
 import numpy as np
 
 from bench.core.config import RunConfig
-from bench.core.convergence import Criterion
+from bench.core.convergence import Criterion, StopRule
 from bench.core.executor import make_executor
 from bench.core.learner import Learner, Policy
 from bench.core.learners import make_learner, make_scorer
 from bench.core.policy import load_policy
+from bench.core.selection import OUTPUT_RULES
 from bench.core.seeding import EVAL, INIT, TRAIN, derive
 from bench.core.store import Run, read_json, write_json
 
@@ -55,6 +56,9 @@ class Defense(ABC):
     algo: ClassVar[str] = "ppo"
     """Learner update rule: ``ppo`` (DPPO) or ``a3c``."""
     keeps_history: ClassVar[bool] = False
+    output_rule: ClassVar[str] = "mean"
+    """The rule (``bench.core.selection.OUTPUT_RULES``) that picks the member the method outputs; rows also
+    record what every other rule would pick."""
 
     def __init__(self, cfg: RunConfig) -> None:
         self.cfg = cfg
@@ -73,10 +77,9 @@ class Defense(ABC):
         """(own k, opponent l) pairs to update at iteration ``t``, given ``player``'s payoff matrix ``u``."""
         raise NotImplementedError
 
-    @abstractmethod
     def output(self, player: int, u: np.ndarray) -> int:
         """Index of the pool member that the method outputs, given ``player``'s payoff matrix."""
-        raise NotImplementedError
+        return OUTPUT_RULES[self.output_rule](u)
 
     def opponent(self, state: State, t: int, player: int, l: int) -> Policy:
         """The frozen opponent behind target column ``l`` (SP's ``random`` overrides this)."""
@@ -84,32 +87,33 @@ class Defense(ABC):
 
     # -- the loop ----------------------------------------------------------------------------------
     def train(self, run: Run, resume: bool = False, on_iteration: OnIteration | None = None) -> dict[str, Any]:
-        """Run (or resume) to convergence or ``max_iterations``; export victims; return the summary."""
+        """Run (or resume) until the reference-free stop rule fires or ``max_iterations``; export victims;
+        return the summary. Convergence to the reference point is measured in every row, never acted on."""
         cfg = self.cfg
         learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, self.algo)
         executor = make_executor(cfg.executor, cfg.workers)
         scorer = make_scorer(cfg.game, cfg.game_kwargs)
-        criterion = Criterion(cfg.convergence_tol, cfg.convergence_patience)
+        stop = StopRule(cfg.stop_rule, cfg.stop_tol, cfg.stop_patience)
         try:
             loaded = self._load_checkpoint(run, learner) if resume else None
             state = loaded if loaded is not None else self._fresh_state(learner)
-            start = len(state.rows)
-            done = self._converged(criterion, state) is not None and cfg.stop_at_convergence
-            for t in range(start, cfg.max_iterations):
-                if done:
+            for t in range(len(state.rows), cfg.max_iterations):
+                if stop.fires(state.rows, list(OUTPUT_RULES)):
                     break
+                # the timed span is the iteration's training and payoff estimation only: scoring against the
+                # answer (a one-off grid solve on the first call) and checkpoint I/O are not a method's cost
                 tic = time.perf_counter()
                 train_s, eval_s = self._iteration(t, state, learner, executor)
+                wall_s = time.perf_counter() - tic
                 row = self._row(t, state, learner, scorer)
                 state.rows.append(row)
                 prev = state.timings[-1] if state.timings else {"wall_s": 0.0, "train_s": 0.0, "eval_s": 0.0}
-                state.timings.append({"iteration": t, "wall_s": prev["wall_s"] + time.perf_counter() - tic,
+                state.timings.append({"iteration": t, "wall_s": prev["wall_s"] + wall_s,
                                       "train_s": prev["train_s"] + train_s, "eval_s": prev["eval_s"] + eval_s})
                 self._save_checkpoint(run, learner, state, t)
                 if on_iteration:
                     on_iteration(t, row)
-                done = cfg.stop_at_convergence and self._converged(criterion, state) is not None
-            summary = self._summary(state, criterion)
+            summary = self._summary(state, stop)
             run.write_tables(state.rows, state.timings)
             self._export(run, learner, state)
             run.finish(summary)
@@ -186,38 +190,59 @@ class Defense(ABC):
             "train_samples": prev["train_samples"] + self._train_samples,
             "eval_samples": prev["eval_samples"] + self._eval_samples,
         }
+        row["payoff_span"] = float(np.ptp(state.matrix)) if state.matrix.size else 0.0
+        outputs = {rule: self._output_columns(rule, state, learner, scorer) for rule in OUTPUT_RULES}
+        row.update(outputs[self.output_rule])
+        for rule, columns in outputs.items():
+            row.update({f"{rule}_{key}": value for key, value in columns.items()})
+        return row
+
+    def _output_columns(self, rule: str, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
+        """The pair that ``rule`` selects: indices, pool values, descriptions and positions; and, where the
+        game has a known answer, its distance and exact exploitability (measurements, never read back)."""
+        cols: dict[str, Any] = {}
         actions = []
         for player in (0, 1):
             u = self.payoff_for(state.matrix, player)
-            k = self.output(player, u)
-            row[f"out_{player}"] = k
-            row[f"value_{player}"] = float(u[k].min())
-            for key, value in learner.describe(state.pools[player][k], player).items():
-                row[f"out_{player}_{key}"] = value
-            actions.append(row.get(f"out_{player}_action"))
+            k = OUTPUT_RULES[rule](u)
+            policy = state.pools[player][k]
+            cols[f"out_{player}"] = k
+            cols[f"value_{player}"] = float(u[k].min())
+            for key, value in learner.describe(policy, player).items():
+                cols[f"out_{player}_{key}"] = value
+            position = learner.position(policy, player)
+            if position is not None:
+                cols[f"pos_{player}"] = position
+            actions.append(cols.get(f"out_{player}_action"))
         if scorer is not None:
-            row.update(scorer.score(*actions))
-            row["in_tol"] = bool(row["distance"] <= self.cfg.convergence_tol)
-        return row
+            cols.update(scorer.score(*actions))
+            cols["in_tol"] = bool(cols["distance"] <= self.cfg.convergence_tol)
+        return cols
 
-    @staticmethod
-    def _converged(criterion: Criterion, state: State) -> int | None:
-        if not state.rows or "in_tol" not in state.rows[0]:
-            return None
-        return criterion.converged_at([bool(r["in_tol"]) for r in state.rows])
+    def _convergence(self, state: State, prefix: str) -> dict[str, Any]:
+        """Convergence of the pairs recorded under ``prefix`` (``""``: the method's own output), measured
+        against the reference point; a run without one (MuJoCo) never converges."""
+        criterion = Criterion(self.cfg.convergence_tol, self.cfg.convergence_patience)
+        key = f"{prefix}in_tol"
+        at = criterion.converged_at([bool(r[key]) for r in state.rows]) if key in state.rows[0] else None
+        out: dict[str, Any] = {"converged": at is not None, "converged_at": at}
+        if at is not None:
+            out["to_convergence"] = {**state.rows[at], **state.timings[at], "iterations": at + 1}
+        return out
 
-    def _summary(self, state: State, criterion: Criterion) -> dict[str, Any]:
-        at = self._converged(criterion, state)
+    def _summary(self, state: State, stop: StopRule) -> dict[str, Any]:
         last = state.rows[-1]
-        summary: dict[str, Any] = {
+        stopped = stop.fires(state.rows, list(OUTPUT_RULES))
+        return {
             "game": self.cfg.game, "defense": self.name, "seed": self.cfg.seed,
-            "pool_size": self.pool_size(), "iterations": len(state.rows), "converged": at is not None,
-            "converged_at": at, "criterion": {"tol": criterion.tol, "patience": criterion.patience},
+            "pool_size": self.pool_size(), "iterations": len(state.rows), "output_rule": self.output_rule,
+            **self._convergence(state, ""),
+            "rules": {rule: self._convergence(state, f"{rule}_") for rule in OUTPUT_RULES},
+            "criterion": {"tol": self.cfg.convergence_tol, "patience": self.cfg.convergence_patience},
+            "stop": {"rule": stop.kind, "tol": stop.tol, "patience": stop.patience,
+                     "reason": "stable" if stopped else "budget"},
             "final": {**last, **state.timings[-1]},
         }
-        if at is not None:
-            summary["to_convergence"] = {**state.rows[at], **state.timings[at], "iterations": at + 1}
-        return summary
 
     # -- files -------------------------------------------------------------------------------------
     def _save_checkpoint(self, run: Run, learner: Learner, state: State, t: int) -> None:

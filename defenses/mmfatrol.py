@@ -15,6 +15,7 @@ from defenses.base import Defense
 
 class MMFatrol(Defense):
     name = "mmfatrol"
+    output_rule = "maximin"
 
     def update_kind(self, t: int) -> str:
         d = self.cfg.defense_cfg
@@ -25,5 +26,3 @@ class MMFatrol(Defense):
             return [(k, int(l)) for k, l in enumerate(strongest_opponents(u))]
         return [maximin(u)]
 
-    def output(self, player: int, u: np.ndarray) -> int:
-        return maximin(u)[0]

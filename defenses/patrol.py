@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from bench.core.selection import mean_best, strongest_opponents
+from bench.core.selection import strongest_opponents
 from defenses.base import Defense
 
 
 class Patrol(Defense):
     name = "patrol"
+    output_rule = "mean"
 
     def update_kind(self, t: int) -> str:
         return "full"
@@ -17,5 +18,3 @@ class Patrol(Defense):
     def targets(self, t: int, player: int, u: np.ndarray) -> list[tuple[int, int]]:
         return [(k, int(l)) for k, l in enumerate(strongest_opponents(u))]
 
-    def output(self, player: int, u: np.ndarray) -> int:
-        return mean_best(u)

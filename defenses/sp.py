@@ -26,8 +26,6 @@ class SelfPlay(Defense):
     def targets(self, t: int, player: int, u: np.ndarray) -> list[tuple[int, int]]:
         return [(0, 0)]
 
-    def output(self, player: int, u: np.ndarray) -> int:
-        return 0
 
     def opponent(self, state: State, t: int, player: int, l: int) -> Policy:
         snapshots = state.history[1 - player]

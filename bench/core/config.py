@@ -8,9 +8,10 @@ from __future__ import annotations
 import hashlib
 import json
 from dataclasses import asdict, dataclass, field, fields, is_dataclass, replace
-from typing import Any
+from typing import Any, Callable
 
 import games
+from bench.core.convergence import STOP_RULES
 from bench.core.errors import BenchError
 from bench.core.gaussian import GaussianConfig
 from bench.core.sb3_learner import SB3Config
@@ -61,12 +62,18 @@ class RunConfig:
     """Preset the defaults came from (recorded; overrides are applied on top)."""
     max_iterations: int = 1500
     """Hard cap on iterations."""
-    stop_at_convergence: bool = True
-    """Stop once the convergence criterion holds (False: run all ``max_iterations``)."""
+    stop_rule: str = "stable"
+    """When training ends, without the answer (``bench.core.convergence.StopRule``): ``stable`` outputs, or
+    ``budget`` (run all ``max_iterations``)."""
+    stop_tol: float = 0.02
+    """``stable``: most peak-to-peak movement of every output over the window (half-widths, or a fraction
+    of the payoff spread where a learner has no position)."""
+    stop_patience: int = 20
+    """``stable``: iterations the outputs must stay within ``stop_tol``."""
     convergence_tol: float = 0.05
-    """Tolerance, as a fraction of each domain's half-width, around the reference point."""
+    """Measurement only: tolerance, as a fraction of each domain's half-width, around the reference point."""
     convergence_patience: int = 10
-    """Consecutive in-tolerance iterations that count as converged."""
+    """Measurement only: consecutive in-tolerance iterations that count as converged."""
     eval_episodes: int = 1
     """Episodes per payoff-matrix cell (1 exact evaluation for Euclidean games)."""
     payoff: str = "return"
@@ -85,10 +92,13 @@ class RunConfig:
     def __post_init__(self) -> None:
         if self.max_iterations < 1:
             raise BenchError(f"max_iterations must be >= 1, got {self.max_iterations}")
-        if self.eval_episodes < 1 or self.workers < 1 or self.convergence_patience < 1:
-            raise BenchError("eval_episodes, workers and convergence_patience must be >= 1")
-        if not 0 < self.convergence_tol < 1:
-            raise BenchError(f"convergence_tol must be in (0, 1), got {self.convergence_tol}")
+        if min(self.eval_episodes, self.workers, self.convergence_patience, self.stop_patience) < 1:
+            raise BenchError("eval_episodes, workers, convergence_patience and stop_patience must be >= 1")
+        for key in ("convergence_tol", "stop_tol"):
+            if not 0 < getattr(self, key) < 1:
+                raise BenchError(f"{key} must be in (0, 1), got {getattr(self, key)}")
+        if self.stop_rule not in STOP_RULES:
+            raise BenchError(f"stop_rule must be one of {', '.join(STOP_RULES)}, got {self.stop_rule!r}")
         if self.payoff not in ("return", "win"):
             raise BenchError(f"payoff must be 'return' or 'win', got {self.payoff!r}")
         if self.executor not in EXECUTORS:
@@ -104,38 +114,29 @@ class RunConfig:
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()[:8]
 
 
-def seed_hyperparameters(game: str) -> dict[str, Any]:
-    """MM-FATROL's per-game settings from the seed paper (Section 4.1). The seed gives no c for games 3-4
-    (asymmetric, convex-concave): we use the convex-concave setting c = 10, m unrestricted. Game 7 (the
-    seed's Section 5.1 example, simple domain) uses game 5's c = 100, m = 10."""
-    table = {1: (10, None), 2: (10, None), 3: (10, None), 4: (10, None), 5: (100, 10), 6: (150, 10), 7: (100, 10)}
-    if game.startswith("euclidean_"):
-        c, m = table[int(game.rsplit("_", 1)[1])]
-        return {"window": c, "acceleration": 1, "speed_limit": m}
-    return {"window": 300, "acceleration": 3, "speed_limit": 10}  # MuJoCo
+SEED_SCHEDULES: dict[str, tuple[int, int | None]] = {
+    "euclidean_1": (10, None), "euclidean_2": (10, None), "euclidean_3": (10, None), "euclidean_4": (10, None),
+    "euclidean_5": (100, 10), "euclidean_6": (150, 10), "euclidean_7": (100, 10)}
+"""MM-FATROL's (c, m) per Euclidean game from the seed paper (Section 4.1), a = 1. The seed gives no c for
+games 3-4 (asymmetric, convex-concave): we use the convex-concave setting c = 10, m unrestricted. Game 7 (the
+seed's Section 5.1 example, simple domain) uses game 5's c = 100, m = 10."""
 
 
-def family_of(game: str) -> str:
-    """The game's family; unknown ids count as Euclidean here (``bench.jobs.build_config`` rejects them)."""
-    specs = games.all_specs()
-    return specs[game].family if game in specs else "euclidean"
+def euclidean_schedule(game: str) -> dict[str, Any]:
+    """The seed's schedule for ``game``; a new Euclidean game must declare its own in ``SEED_SCHEDULES``."""
+    if game not in SEED_SCHEDULES:
+        raise BenchError(f"no MM-FATROL schedule (c, m) for {game}: add it to SEED_SCHEDULES in bench/core/config.py")
+    c, m = SEED_SCHEDULES[game]
+    return {"window": c, "acceleration": 1, "speed_limit": m}
 
 
-def learner_config_class(game: str) -> type:
-    """Config type of the learner that trains ``game``: Gaussian (Euclidean) or SB3 PPO (MuJoCo)."""
-    return SB3Config if family_of(game) == "mujoco" else GaussianConfig
+def mujoco_schedule(game: str) -> dict[str, Any]:
+    """The seed's MuJoCo schedule (Section 4.2): c = 300, a = 3, m = 10."""
+    return {"window": 300, "acceleration": 3, "speed_limit": 10}
 
 
-def preset_defaults(preset: str, family: str = "euclidean") -> dict[str, Any]:
-    """Overrides (dotted keys) that make a preset; ``paper`` is the reference code's scale.
-
-    MuJoCo: ``smoke`` is a seconds-long plumbing check (50-step episodes, 1 x 64-step rollouts);
-    ``small`` fits a laptop hour for SP / a K=2 pool (4 x 256-step rollouts, 1 update per member and
-    iteration, 20 iterations, 4 episodes per payoff cell, full 500-step episodes); ``paper`` is Bansal et
-    al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell.
-    """
-    if family == "mujoco":
-        return mujoco_preset(preset)
+def euclidean_preset(preset: str) -> dict[str, Any]:
+    """Overrides (dotted keys) that make a Euclidean preset; ``paper`` is the reference code's scale."""
     if preset == "smoke":
         return {"max_iterations": 40, "learner.n_envs": 2, "learner.n_steps": 128, "learner.lr": 3e-3}
     if preset == "small":
@@ -146,7 +147,10 @@ def preset_defaults(preset: str, family: str = "euclidean") -> dict[str, Any]:
 
 
 def mujoco_preset(preset: str) -> dict[str, Any]:
-    """The MuJoCo presets (see ``preset_defaults``)."""
+    """The MuJoCo presets: ``smoke`` is a seconds-long plumbing check (50-step episodes, 1 x 64-step
+    rollouts); ``small`` fits a laptop hour for SP / a K=2 pool (4 x 256-step rollouts, 1 update per member
+    and iteration, 20 iterations, 4 episodes per payoff cell, full 500-step episodes); ``paper`` is Bansal
+    et al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell."""
     if preset == "smoke":
         return {"max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
                 "defense.updates_per_iteration": 1, "defense.pool_size": 2, "game_kwargs.max_cycles": 50}
@@ -156,6 +160,37 @@ def mujoco_preset(preset: str) -> dict[str, Any]:
     if preset == "paper":
         return {"max_iterations": 1500, "eval_episodes": 50}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+
+
+@dataclass(frozen=True)
+class Family:
+    """What one game family brings to a run: its learner's config class, presets, the seed's per-game
+    MM-FATROL schedule, and the payoff kinds its outcomes allow. A new family registers here once."""
+
+    learner_config: type
+    presets: Callable[[str], dict[str, Any]]
+    schedule: Callable[[str], dict[str, Any]]
+    payoffs: tuple[str, ...]
+
+
+FAMILIES: dict[str, Family] = {
+    # Euclidean outcomes (win/loss/tie) are decided against the known values V_x, V_y: ``win`` payoffs would
+    # let training read the answer, so only returns are allowed there.
+    "euclidean": Family(GaussianConfig, euclidean_preset, euclidean_schedule, ("return",)),
+    "mujoco": Family(SB3Config, mujoco_preset, mujoco_schedule, ("return", "win")),
+}
+
+
+def family(game: str) -> Family:
+    """The registered family of ``game``; an unknown game or family is one clear error."""
+    try:
+        name = games.spec(game).family
+    except games.UnknownGameError as err:
+        raise BenchError(str(err)) from None
+    if name not in FAMILIES:
+        raise BenchError(f"game {game!r} is of family {name!r}, which has no run settings; "
+                         f"registered: {', '.join(FAMILIES)}")
+    return FAMILIES[name]
 
 
 def parse_value(text: str) -> Any:
@@ -201,13 +236,19 @@ def resolve(
     game: str, defense: str, seed: int = 0, preset: str = "small", overrides: dict[str, Any] | None = None
 ) -> RunConfig:
     """Build the resolved config: dataclass defaults < per-game seed settings < preset < user overrides."""
-    cfg = RunConfig(game=game, defense=defense, seed=seed, preset=preset, learner=learner_config_class(game)())
-    cfg = replace(cfg, defense_cfg=replace(cfg.defense_cfg, **seed_hyperparameters(game)))
-    for key, value in {**preset_defaults(preset, family_of(game)), **(overrides or {})}.items():
+    fam = family(game)
+    if preset not in PRESETS:
+        raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
+    cfg = RunConfig(game=game, defense=defense, seed=seed, preset=preset, learner=fam.learner_config())
+    cfg = replace(cfg, defense_cfg=replace(cfg.defense_cfg, **fam.schedule(game)))
+    for key, value in {**fam.presets(preset), **(overrides or {})}.items():
         try:
             cfg = _apply(cfg, key, value)
         except TypeError as err:
             raise BenchError(f"invalid value for {key!r}: {err}") from None
+    if cfg.payoff not in fam.payoffs:
+        raise BenchError(f"payoff={cfg.payoff} is not allowed on {game}: its outcomes are decided against the "
+                         f"known answer, which training must not read; valid: {', '.join(fam.payoffs)}")
     return cfg
 
 
@@ -215,7 +256,7 @@ def from_dict(data: dict[str, Any]) -> RunConfig:
     """Rebuild a RunConfig from its ``to_dict`` form (``config.json``)."""
     try:
         data = dict(data)
-        learner = learner_config_class(data["game"])(**data.pop("learner"))
+        learner = family(data["game"]).learner_config(**data.pop("learner"))
         defense_cfg = DefenseConfig(**data.pop("defense_cfg"))
         return RunConfig(**data, learner=learner, defense_cfg=defense_cfg)
     except (TypeError, KeyError) as err:

@@ -1,4 +1,10 @@
-"""The one convergence criterion, applied identically to every defense (Tables 1 and 2 compare costs to it).
+"""When a run stops (reference-free) and when it has converged (a measurement against the known answer).
+
+Two different things live here, on purpose side by side so their difference is visible:
+
+- ``StopRule`` decides when training ends. It reads only what a user without the answer has: the output
+  pairs and their pool payoffs. So the exported victim is never chosen with the reference point.
+- ``Criterion`` measures convergence to the reference point for the tables; it never stops a run.
 
 A run has converged at the first iteration that completes ``patience`` consecutive iterations in which the
 selected output pair lies within ``tol`` of the reference point, measured per coordinate as a fraction of
@@ -8,6 +14,9 @@ Exact exploitability is recorded beside the distance, because closeness is not r
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
 
 from bench.core import exploit
 from games.euclidean import FunctionGame, function_game
@@ -28,6 +37,42 @@ class Criterion:
             if streak >= self.patience:
                 return i
         return None
+
+
+STOP_RULES = ("stable", "budget")
+
+
+@dataclass(frozen=True)
+class StopRule:
+    """``stable``: stop at the first iteration that completes ``patience`` iterations over which, for every
+    recorded output rule and both players, the output policy's position (``Learner.position``) moved by at
+    most ``tol`` (peak to peak), or, where a learner has no position (MuJoCo), its pool value ``value`` moved
+    by at most ``tol`` times the largest payoff spread of the window. ``budget``: never stop early.
+
+    Both output rules must be stable, so a run lasts long enough to judge it under either rule (the
+    output-rule control of Table 1 is read from the same rows)."""
+
+    kind: str = "stable"
+    tol: float = 0.02
+    patience: int = 20
+
+    def fires(self, rows: Sequence[dict[str, Any]], rules: Sequence[str]) -> bool:
+        """Whether the last row completes a stable window (the loop's per-iteration check)."""
+        return self.kind != "budget" and len(rows) >= self.patience and self.is_stable(rows[-self.patience:], rules)
+
+    def is_stable(self, window: Sequence[dict[str, Any]], rules: Sequence[str]) -> bool:
+        span = max(float(r.get("payoff_span", 0.0)) for r in window)
+        for rule in rules:
+            for player in (0, 1):
+                pos = [r.get(f"{rule}_pos_{player}") for r in window]
+                if all(p is not None for p in pos):
+                    moved, limit = float(np.ptp(pos)), self.tol
+                else:
+                    moved = float(np.ptp([r[f"{rule}_value_{player}"] for r in window]))
+                    limit = self.tol * span
+                if not moved <= limit:
+                    return False
+        return True
 
 
 class EuclideanScorer:

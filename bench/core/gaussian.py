@@ -231,6 +231,11 @@ class GaussianLearner(Learner):
         lo, hi = self.env.domain(player)
         return {"action": min(max(policy.mean, lo), hi), "mean": policy.mean, "std": math.exp(policy.log_std)}
 
+    def position(self, policy: GaussianPolicy, player: int) -> float:
+        """The played action in half-widths from the domain's centre (a property of the rules, not the answer)."""
+        lo, hi = self.env.domain(player)
+        return (min(max(policy.mean, lo), hi) - (lo + hi) / 2) / ((hi - lo) / 2)
+
     # -- files ------------------------------------------------------------------------------------
     def save(self, policy: GaussianPolicy, stem: Path, meta: dict[str, Any], with_state: bool = False) -> None:
         tensors = {"mean": np.array([policy.mean], np.float32), "log_std": np.array([policy.log_std], np.float32)}

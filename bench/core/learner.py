@@ -67,6 +67,11 @@ class Learner(ABC):
         """A few scalars that identify the policy in metric rows (a Gaussian's action, mean and std)."""
         return {}
 
+    def position(self, policy: Policy, player: int) -> float | None:
+        """Where the policy sits, in units of its game's own scale (a Gaussian's played action over the domain
+        half-width), for the reference-free stopping rule; None where no such summary exists (MuJoCo)."""
+        return None
+
     def close(self) -> None:
         """Release worker processes or other resources."""
         return None

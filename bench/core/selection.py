@@ -37,3 +37,13 @@ def minimax(u: np.ndarray) -> tuple[int, int]:
 def mean_best(u: np.ndarray) -> int:
     """``argmax_k mean_l U[k, l]``: PATROL's output policy."""
     return int(np.asarray(u).mean(axis=1).argmax())
+
+
+def maximin_member(u: np.ndarray) -> int:
+    """The maximin policy's row, ``maximin(u)[0]``: MM-FATROL's output."""
+    return maximin(u)[0]
+
+
+OUTPUT_RULES = {"mean": mean_best, "maximin": maximin_member}
+"""The output rules a defense can use; every run records the pair each rule selects, so a method's cost can
+be judged under another method's rule without retraining (Table 1's "PATROL, maximin output" control)."""

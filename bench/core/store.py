@@ -61,12 +61,27 @@ def read_csv(path: Path) -> pd.DataFrame:
         raise BenchError(f"corrupt file {path}: {err}") from None
 
 
-def _git_commit() -> str:
+SOURCE_ROOT = Path(__file__).resolve().parents[2]
+"""The checkout the running code comes from (not the caller's working directory)."""
+
+
+def _git(*args: str) -> str | None:
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5, check=False)
-        return out.stdout.strip() or "unknown"
+        out = subprocess.run(["git", "-C", str(SOURCE_ROOT), *args], capture_output=True, text=True, timeout=5,
+                             check=False)
     except (OSError, subprocess.SubprocessError):
-        return "unknown"
+        return None
+    return out.stdout if out.returncode == 0 else None
+
+
+def source_revision() -> dict[str, Any]:
+    """Commit of the code that runs and whether its tracked files differ from it (``dirty``); ``unknown``
+    outside a git checkout (an installed wheel)."""
+    commit = (_git("rev-parse", "HEAD") or "").strip()
+    if not commit:
+        return {"git_commit": "unknown", "git_dirty": None}
+    status = _git("status", "--porcelain", "--untracked-files=no")
+    return {"git_commit": commit, "git_dirty": None if status is None else bool(status.strip())}
 
 
 def environment_meta() -> dict[str, Any]:
@@ -77,7 +92,7 @@ def environment_meta() -> dict[str, Any]:
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             versions[name] = None
-    return {"git_commit": _git_commit(), "packages": versions, "python": platform.python_version(),
+    return {**source_revision(), "packages": versions, "python": platform.python_version(),
             "host": platform.node()}
 
 

@@ -36,7 +36,7 @@ def test_every_defense_runs_on_every_game_and_exports_victims(defense, game):
 
 @pytest.mark.parametrize("defense", DEFENSES.names())
 def test_same_seed_gives_identical_rows(defense, results, monkeypatch):
-    cfg = build_config("euclidean_5", defense, 3, "smoke", {**FAST, "stop_at_convergence": False})
+    cfg = build_config("euclidean_5", defense, 3, "smoke", {**FAST, "stop_rule": "budget"})
     rid, _ = train(cfg)
     first = Run(run_path(rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
@@ -45,7 +45,7 @@ def test_same_seed_gives_identical_rows(defense, results, monkeypatch):
 
 
 def test_patrol_and_mmfatrol_costs_follow_the_schedule():
-    over = {"max_iterations": 25, "stop_at_convergence": False, "defense.window": 5}
+    over = {"max_iterations": 25, "stop_rule": "budget", "defense.window": 5}
     _, patrol = train(build_config("euclidean_1", "patrol", 0, "smoke", over))
     _, mm = train(build_config("euclidean_1", "mmfatrol", 0, "smoke", over))
     assert patrol["final"]["updates"] == 25 * 2 * 4
@@ -59,7 +59,7 @@ class Interrupt(Exception):
 
 @pytest.mark.parametrize("defense", ["mmfatrol", "sp"])
 def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatch):
-    over = {"max_iterations": 30, "stop_at_convergence": False, "defense.window": 5, "defense.opponent": "random"}
+    over = {"max_iterations": 30, "stop_rule": "budget", "defense.window": 5, "defense.opponent": "random"}
     cfg = build_config("euclidean_2", defense, 1, "smoke", over)
     rid, _ = train(cfg)
     reference = Run(run_path(rid)).file("metrics.csv").read_text()
@@ -81,7 +81,7 @@ def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatc
 
 
 def test_process_executor_matches_serial(results, monkeypatch):
-    base = {"max_iterations": 8, "stop_at_convergence": False}
+    base = {"max_iterations": 8, "stop_rule": "budget"}
     rid, _ = train(build_config("euclidean_3", "patrol", 2, "smoke", base))
     serial = Run(run_path(rid)).file("metrics.csv").read_text()
     cfg = build_config("euclidean_3", "patrol", 2, "smoke", {**base, "executor": "process"})

@@ -3,6 +3,11 @@
 Policies are shared between people, so files never hold pickles: tensors live in ``NAME.safetensors`` and
 everything else (game, player, kind, architecture, sha256 of the weights) in ``NAME.json``. Loaders for each
 ``kind`` are registered here, so a new policy family adds one ``register_kind`` call.
+
+A *mixture* (kind ``mixture``, PSRO's output) is a mixed strategy over member policies of any kind, stored
+in the same one file pair: member i's tensors under ``member_<i>/<name>``, the weights as the tensor
+``mixture_weights`` (so the checksum covers them), each member's own metadata in ``members``. Single
+policies are written exactly as before.
 """
 from __future__ import annotations
 
@@ -11,7 +16,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Callable, Protocol, runtime_checkable
+from typing import Any, Callable, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 from safetensors import SafetensorError
@@ -96,14 +101,20 @@ def load_policy_with_meta(stem: Path) -> tuple[Policy, dict[str, Any]]:
     """The policy and its metadata, reading the files once."""
     tensors, meta = read_policy_files(stem)
     kind = meta.get("kind")
+    loader = _loader(kind, stem)
+    try:
+        return loader(tensors, meta), meta
+    except (KeyError, ValueError) as err:
+        raise BenchError(f"policy file {stem} does not match its kind {kind!r}: {err}") from None
+
+
+def _loader(kind: Any, where: Path | str) -> Loader:
+    """The registered loader of ``kind`` (plugin modules imported on first need)."""
     if kind not in _LOADERS:
         _import_kind_plugins()
     if kind not in _LOADERS:
-        raise BenchError(f"unknown policy kind {kind!r} in {stem}; known: {', '.join(sorted(_LOADERS))}")
-    try:
-        return _LOADERS[kind](tensors, meta), meta
-    except (KeyError, ValueError) as err:
-        raise BenchError(f"policy file {stem} does not match its kind {kind!r}: {err}") from None
+        raise BenchError(f"unknown policy kind {kind!r} in {where}; known: {', '.join(sorted(_LOADERS))}")
+    return _LOADERS[kind]
 
 
 _KIND_MODULES = ("bench.core.gaussian", "bench.zoo.policy", "bench.core.sb3_learner")
@@ -118,3 +129,107 @@ def _import_kind_plugins() -> None:
         except ModuleNotFoundError as err:
             if err.name != name:
                 raise
+
+
+# -- mixtures ----------------------------------------------------------------------------------------------
+MIXTURE = "mixture"
+MEMBER_PREFIX = "member_{}/"
+WEIGHTS = "mixture_weights"
+
+
+def mixture_weights(weights: Sequence[float] | np.ndarray, count: int) -> np.ndarray:
+    """``weights`` as a probability vector over ``count`` members; anything else is a one-line BenchError."""
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    if count < 1 or w.size != count:
+        raise BenchError(f"a mixture needs one weight per member (>= 1 member), got {w.size} weights for {count}")
+    if not np.all(np.isfinite(w)) or (w < 0).any() or not w.sum() > 0:
+        raise BenchError(f"mixture weights must be finite, >= 0 and not all 0, got {w.tolist()}")
+    return w / w.sum()
+
+
+class MixturePolicy:
+    """A mixed strategy: at the start of every episode one member is drawn with probability ``weights`` and
+    plays the whole episode (on the one-step Euclidean games: one member per game).
+
+    The draw is the strategy itself, so it happens in deterministic mode too; ``deterministic`` is passed to
+    the member (a Gaussian member then plays its mean). ``sample`` is the batched form the Gaussian learner
+    uses for a frozen opponent: one member per game, then that member's own sample.
+    """
+
+    def __init__(self, members: Sequence[Policy], weights: Sequence[float] | np.ndarray, seed: int = 0) -> None:
+        self.members = tuple(members)
+        self.weights = mixture_weights(weights, len(self.members))
+        self.seed = int(seed)
+        self._rng = np.random.default_rng(self.seed)
+        self._current: int | None = None
+
+    def support(self) -> list[tuple[float, Policy]]:
+        """(weight, member) for the members with positive weight."""
+        return [(float(w), m) for w, m in zip(self.weights, self.members) if w > 0]
+
+    def reset(self) -> None:
+        """New episode: draw the member that plays it."""
+        self._current = int(self._rng.choice(len(self.members), p=self.weights))
+        self.members[self._current].reset()
+
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        if self._current is None:  # used without reset(): the first call starts an episode
+            self.reset()
+        return self.members[self._current].predict(obs, deterministic)
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` raw actions, each from an independently drawn member (members must offer ``sample``)."""
+        which = rng.choice(len(self.members), size=n, p=self.weights)
+        out = np.empty(n)
+        for j, member in enumerate(self.members):
+            mask = which == j
+            count = int(mask.sum())
+            if count:
+                out[mask] = member.sample(rng, count)  # type: ignore[attr-defined]
+        return out
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> "MixturePolicy":
+        """Copies (one per rollout env) draw members from independent, still seed-determined streams."""
+        import copy
+
+        twin = object.__new__(MixturePolicy)
+        twin.__dict__.update(self.__dict__)
+        twin.members = copy.deepcopy(self.members, memo)
+        twin._rng = self._rng.spawn(1)[0]
+        twin._current = None
+        return twin
+
+
+WriteMember = Callable[[Policy, Path], None]
+"""Writes one member as an ordinary policy file pair at a stem (a learner's ``save``)."""
+
+
+def save_mixture(stem: Path, mixture: MixturePolicy, write_member: WriteMember, meta: dict[str, Any]) -> None:
+    """One file pair for the whole mixture. Each member is written by its own learner's writer (so a member
+    is stored exactly as it would be alone), read back verified, and packed under its prefix."""
+    tensors: dict[str, np.ndarray] = {WEIGHTS: mixture.weights}
+    members: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, member in enumerate(mixture.members):
+            part = Path(tmp) / f"member_{i}"
+            write_member(member, part)
+            member_tensors, member_meta = read_policy_files(part)
+            tensors.update({MEMBER_PREFIX.format(i) + k: v for k, v in member_tensors.items()})
+            members.append({k: v for k, v in member_meta.items() if k not in ("sha256", "format")})
+    save_policy(stem, tensors, {**meta, "kind": MIXTURE, "members": members, "seed": mixture.seed})
+
+
+def load_mixture(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> MixturePolicy:
+    """Rebuild every member with its own kind's loader, then the mixture."""
+    members_meta = meta["members"]
+    if not isinstance(members_meta, list):
+        raise ValueError("'members' must be a list")
+    members = []
+    for i, member_meta in enumerate(members_meta):
+        prefix = MEMBER_PREFIX.format(i)
+        part = {k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)}
+        members.append(_loader(member_meta.get("kind"), f"member {i}")(part, member_meta))
+    return MixturePolicy(members, tensors[WEIGHTS], int(meta.get("seed", 0)))
+
+
+register_kind(MIXTURE, load_mixture)

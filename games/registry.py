@@ -37,6 +37,9 @@ class GameSpec:
     """Reference values (Euclidean games: minimax/maximin values and points)."""
     description: str = ""
     """One line for ``bench list``."""
+    version: int = 1
+    """Version of the game's rules: bumped whenever a change alters what its numbers mean, so results of
+    different versions are told apart (recorded in policy files beside the game id)."""
 
 
 _REGISTRY: dict[str, GameSpec] = {}

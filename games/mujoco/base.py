@@ -20,7 +20,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from games.mujoco.scene import SceneConfig, agent_prefix, build_model
+from games.mujoco.scene import PHYSICS, SceneConfig, agent_prefix, build_model, check_physics
 
 PLAYERS = ("player_0", "player_1")
 """Agent ids, in the spec's seat order (agent0, agent1 of the scene)."""
@@ -40,6 +40,8 @@ FORWARD_WEIGHT = 0.25
 """Humanoid forward term: 0.25 * (change of the mass-weighted body x) / timestep (= 1.25 v_x over 5 substeps)."""
 
 WIN, LOSS, TIE = "win", "loss", "tie"
+NON_FINITE = "non_finite"
+"""End reason of an episode whose physics state stopped being finite (every game has it)."""
 
 
 @dataclass(frozen=True)
@@ -145,33 +147,35 @@ class CompetitiveMujocoEnv(ParallelEnv):
     SCENE: ClassVar[SceneConfig]
     OBS_SIZES: ClassVar[tuple[int, int]]
     CLIP_CTRL_COST: ClassVar[bool] = True
-    """Clip the action to the ctrlrange before the control cost (all but YouShallNotPass)."""
+    """Clip the action to the ctrlrange before the control cost (the humanoid fighters, kicker and keeper; the
+    original's YouShallNotPass agents and ant fighter cost the raw action)."""
     FORWARD_SIGN: ClassVar[tuple[float, float]] = (0.0, 0.0)
     """+1: reward moving to +x, -1: to -x, 0: no forward term, per agent."""
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
-                 legacy_mass: bool = False) -> None:
+                 physics: str = PHYSICS[0], legacy_mass: bool | None = None) -> None:
         """``max_cycles``: env steps before the timeout rule; ``dense_weight``, ``sparse_weight``: reward weights
         (reward = sparse_weight * outcome reward + dense_weight * dense terms); ``render_mode``: None or
         ``rgb_array``; ``render_size``: (height, width) of rendered frames.
 
-        ``legacy_mass``: False (default) compiles the bodies as the XML says under current MuJoCo. True gives
-        each capsule geom of the agents the mass MuJoCo 1.31 computed, density * pi r^2 (L + r) (current MuJoCo:
-        density * (pi r^2 L + 4/3 pi r^3); spheres are unchanged), and lets MuJoCo derive the inertia from that
-        mass and the shape. The option exists for the pretrained agent-zoo policies (Bansal et al.), which were
-        trained under MuJoCo 1.31: with current masses the humanoid bodies are 3-13% heavier than what they
-        learned on (torso 8.91 kg against 8.32, pelvis 6.62 against 5.85) and, e.g., the YouShallNotPass runner
-        falls. See ``games.mujoco.scene.legacy_capsule_volume``."""
+        ``physics``: ``mujoco131`` (default) gives each capsule geom of the agents the mass MuJoCo 1.31
+        computed, density * pi r^2 (L + r), and lets MuJoCo derive the inertia from that mass and the shape:
+        the physics the pretrained agent-zoo policies and every published number (Bansal et al., Gleave et al.,
+        PATROL) come from. ``mujoco4`` compiles the bodies as current MuJoCo does (density * (pi r^2 L + 4/3 pi
+        r^3); the humanoid bodies are 3-13% heavier: torso 8.91 kg against 8.32, pelvis 6.62 against 5.85).
+        See ``games.mujoco.scene.legacy_capsule_volume``. ``legacy_mass`` is the former name of this choice
+        and is refused with a message saying what replaced it."""
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
+        self.physics = check_physics(physics, legacy_mass)
         self.max_cycles = int(max_cycles)
         self.dense_weight = float(dense_weight)
         self.sparse_weight = float(sparse_weight)
         self.render_mode = render_mode
         self.render_size = render_size
-        self.legacy_mass = bool(legacy_mass)
-        self.model = build_model(self.SCENE, self.legacy_mass)
+        self.model = build_model(self.SCENE, self.physics)
+        self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)  # a blow-up ends the episode
         self.data = mujoco.MjData(self.model)
         self.ix = (agent_index(self.model, 0), agent_index(self.model, 1))
         self.possible_agents = list(PLAYERS)
@@ -185,6 +189,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._cfrc_src = self.data.cfrc_ext  # mjData arrays are fixed views of C memory: fetch them once
         self.views = (AgentViews.of(self, 0), AgentViews.of(self, 1))
         self._renderer: mujoco.Renderer | None = None
+        self._last_obs: dict[str, np.ndarray] = {}
 
     # ----------------------------------------------------------------- PettingZoo API
     def observation_space(self, agent: str) -> spaces.Box:
@@ -208,13 +213,16 @@ class CompetitiveMujocoEnv(ParallelEnv):
         d.qpos[:] = m.qpos0 + rng.uniform(-RESET_QPOS_NOISE, RESET_QPOS_NOISE, m.nq)
         d.qvel[:] = RESET_QVEL_NOISE * rng.standard_normal(m.nv)
         self._place(rng)
+        # unit quaternions before the first observation, as the original's (noise leaves norms 0.965-0.985)
+        mujoco.mj_normalizeQuat(m, d.qpos)
         mujoco.mj_forward(m, d)
         mujoco.mj_rnePostConstraint(m, d)
         self._t = 0
         self.agents = list(PLAYERS)
         self._on_reset()
-        infos = {p: {"outcome": None, "end_reason": None, "reward_terms": {}} for p in PLAYERS}
-        return self._observe(), infos
+        infos = {p: {"outcome": None, "end_reason": None, "reward_terms": {}, "reward_move": 0.0} for p in PLAYERS}
+        self._last_obs = self._observe()
+        return self._last_obs, infos
 
     def step(self, actions: dict[str, np.ndarray]
              ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
@@ -227,10 +235,12 @@ class CompetitiveMujocoEnv(ParallelEnv):
         com_before = self._com_x_forward()
         self._advance()
         self._t += 1
+        if not self._finite():
+            return self._non_finite_end()
         dense = (self._dense(0, acts[0], com_before[0]), self._dense(1, acts[1], com_before[1]))
         outcome = self._outcome()
-        obs = self._observe()
-        return (obs, *self._package(dense, outcome))
+        self._last_obs = self._observe()
+        return (self._last_obs, *self._package(dense, outcome))
 
     def render(self) -> np.ndarray | None:
         """An RGB frame (H x W x 3, uint8) from the overview camera when ``render_mode='rgb_array'``."""
@@ -257,22 +267,50 @@ class CompetitiveMujocoEnv(ParallelEnv):
 
     def _package(self, dense: tuple[dict[str, float], dict[str, float]], outcome: Outcome | None
                  ) -> tuple[dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
-        """Weighted reward terms, the reward as their sum, and the outcome in ``info``."""
+        """Weighted reward terms, the reward as their sum, the outcome and ``reward_move`` in ``info``.
+
+        ``reward_move`` is the original's info entry of that name: the unweighted dense reward plus the
+        game's info-only edits (:meth:`_move_edits`), which shaping code such as Gleave et al.'s reads; it is
+        not part of the reward."""
         rewards, infos = {}, {}
         sw, dw = self.sparse_weight, self.dense_weight
+        edits = self._move_edits(outcome)
         for i, p in enumerate(PLAYERS):
             terms = {"sparse": sw * (outcome.sparse[i] if outcome else 0.0)}
             for k, v in dense[i].items():
                 terms[k] = dw * v
             rewards[p] = float(sum(terms.values()))
             infos[p] = {"outcome": outcome.results[i] if outcome else None,
-                        "end_reason": outcome.reason if outcome else None, "reward_terms": terms}
+                        "end_reason": outcome.reason if outcome else None, "reward_terms": terms,
+                        "reward_move": float(sum(dense[i].values())) + edits[i]}
         done = outcome is not None
         terminations = {p: done for p in PLAYERS}
         truncations = {p: False for p in PLAYERS}
         if done:
             self.agents = []
         return rewards, terminations, truncations, infos
+
+    def _finite(self) -> bool:
+        """Whether the physics state is finite (the original's ``np.isfinite(state_vector())``).
+
+        MuJoCo's auto-reset is disabled at construction, so a blow-up stays visible here instead of being
+        silently replaced by the initial pose."""
+        d = self.data
+        return bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+
+    def _non_finite_end(self) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool],
+                                       dict[str, bool], dict[str, dict]]:
+        """End the episode as the original's ``_get_done`` does when the state is not finite: no winner, zero
+        reward, and the last finite observation again (a learner never sees NaN)."""
+        self.agents = []
+        infos = {p: {"outcome": TIE, "end_reason": NON_FINITE, "reward_terms": {"sparse": 0.0},
+                     "reward_move": 0.0} for p in PLAYERS}
+        obs = {p: o.copy() for p, o in self._last_obs.items()}
+        return (obs, {p: 0.0 for p in PLAYERS}, {p: True for p in PLAYERS}, {p: False for p in PLAYERS}, infos)
+
+    def _move_edits(self, outcome: Outcome | None) -> tuple[float, float]:
+        """Info-only additions to each agent's ``reward_move`` this step (none unless a game says so)."""
+        return 0.0, 0.0
 
     def _com_x_forward(self) -> tuple[float, float]:
         """Centre-of-mass x of the agents that have a forward term (0 for the others)."""

@@ -10,8 +10,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from games.mujoco.base import GOAL_REWARD, LOSS, TIE, WIN, CompetitiveMujocoEnv, Outcome
-from games.mujoco.scene import GOAL_BOX_X, AgentSeat, SceneConfig
+from games.mujoco.base import GOAL_REWARD, LOSS, NON_FINITE, TIE, WIN, CompetitiveMujocoEnv, Outcome
+from games.mujoco.scene import GOAL_BOX_X, PHYSICS, AgentSeat, SceneConfig
 
 KICKER, KEEPER = 0, 1
 GOAL_X, GOAL_Y = 4.0, 3.0
@@ -26,7 +26,7 @@ PLACEMENT_X = ((-3.5, -0.5), (1.6, 3.5))
 PLACEMENT_Y = ((-2.0, 2.0), (-2.0, 2.0))
 BALL_X, BALL_Y, BALL_Z = (-2.0, 1.0), (-4.0, 4.0), 0.35
 
-END_REASONS = ("goal", "timeout", "shot_wide", "ball_backwards", "both_down", "keeper_foul")
+END_REASONS = ("goal", "timeout", "shot_wide", "ball_backwards", "both_down", "keeper_foul", NON_FINITE)
 
 
 class KickAndDefend(CompetitiveMujocoEnv):
@@ -41,11 +41,11 @@ class KickAndDefend(CompetitiveMujocoEnv):
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
-                 legacy_mass: bool = False) -> None:
-        """``max_cycles``: 500 as Bansal et al.; Guo et al. use 1500. ``legacy_mass``: MuJoCo 1.31 capsule masses
-        for the agents (the ball keeps its explicit 0.1 kg). Other parameters: see the base class."""
+                 physics: str = PHYSICS[0], legacy_mass: bool | None = None) -> None:
+        """``max_cycles``: 500 as Bansal et al.; Guo et al. use 1500. ``physics``: the agents' capsule masses
+        (the ball keeps its explicit 0.1 kg in both). Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size, legacy_mass=legacy_mass)
+                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
         joint = self.model.joint("ball")
         self._ball_qpos = int(joint.qposadr[0])
         self._ball_qvel = int(joint.dofadr[0])
@@ -113,6 +113,13 @@ class KickAndDefend(CompetitiveMujocoEnv):
         if abs(GOAL_X - self.torso_xyz(KEEPER)[0]) > KEEPER_MAX_ADVANCE:
             return Outcome("keeper_foul", (0.0, -GOAL_REWARD), (TIE, TIE))
         return None
+
+    def _move_edits(self, outcome: Outcome | None) -> tuple[float, float]:
+        """The original's info-only edit on steps that end nothing: kicker -|ball x - 4|, keeper +|ball x - 4|."""
+        if outcome is not None:
+            return 0.0, 0.0
+        gap = abs(float(self._ball_pos[0]) - GOAL_X)
+        return -gap, gap
 
     def _kicker_loss(self) -> str | None:
         """Which rule (in the spec's order) makes the kicker lose this step, if any."""

@@ -6,8 +6,8 @@ Why in code: the original scene files need MuJoCo 1.31 and are not ours to ship.
 default class, the humanoid's ``left_hip_y`` range, ``conaffinity`` 1 on the ant geoms, the yaw of each agent,
 and the world pieces (floor, goal lines, the Sumo arena, the KickAndDefend ball and goal box).
 
-Optionally (``legacy_mass=True``) the agents' capsules get the masses MuJoCo 1.31 gave them; see
-:func:`legacy_capsule_volume`.
+By default (``physics="mujoco131"``) the agents' capsules get the masses MuJoCo 1.31 gave them, those of the
+original benchmark; ``physics="mujoco4"`` keeps current MuJoCo's. See :func:`legacy_capsule_volume`.
 
 Everything here runs only when a game is constructed, never at import of ``games.mujoco``.
 """
@@ -19,6 +19,8 @@ from dataclasses import dataclass
 from typing import Literal
 
 import mujoco
+
+from games.mujoco import PHYSICS
 
 AgentKind = Literal["humanoid", "ant"]
 
@@ -78,7 +80,8 @@ def _set_options(spec: mujoco.MjSpec) -> None:
     spec.option.iterations = SOLVER_ITERATIONS
 
 
-def _yaw_quat(yaw_deg: float) -> list[float]:
+def yaw_quat(yaw_deg: float) -> list[float]:
+    """Unit quaternion (w, x, y, z) of a rotation by ``yaw_deg`` degrees about +z."""
     half = math.radians(yaw_deg) / 2.0
     return [math.cos(half), 0.0, 0.0, math.sin(half)]
 
@@ -137,6 +140,18 @@ def _add_football(spec: mujoco.MjSpec) -> None:
                   rgba=[0.9, 0.9, 0.9, 1])
 
 
+def check_physics(physics: str, legacy_mass: bool | None = None) -> str:
+    """``physics`` if it names a physics version; ValueError with the valid names otherwise, and for the
+    retired ``legacy_mass`` flag (say what replaced it, rather than silently meaning something else now)."""
+    if legacy_mass is not None:
+        replacement = PHYSICS[0] if legacy_mass else "mujoco4"
+        raise ValueError(f"legacy_mass was replaced by physics: use physics={replacement!r} (the MuJoCo 1.31 "
+                         f"masses, {PHYSICS[0]!r}, are now the default; 'mujoco4' gives current MuJoCo's)")
+    if physics not in PHYSICS:
+        raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, got {physics!r}")
+    return physics
+
+
 def legacy_capsule_volume(radius: float, length: float) -> float:
     """Volume MuJoCo 1.31 gave a capsule of ``radius`` and cylinder ``length``: pi r^2 (L + r).
 
@@ -167,10 +182,10 @@ def _set_legacy_masses(child: mujoco.MjSpec) -> None:
         geom.mass = float(geom.density) * legacy_capsule_volume(float(geom.size[0]), _capsule_length(geom))
 
 
-def _agent_body(kind: AgentKind, index: int, seat: AgentSeat, legacy_mass: bool = False) -> mujoco.MjsBody:
+def _agent_body(kind: AgentKind, index: int, seat: AgentSeat, physics: str = PHYSICS[0]) -> mujoco.MjsBody:
     """Gymnasium's body with the spec's edits, ready to attach. A fresh parse per agent keeps the two independent.
 
-    ``legacy_mass``: capsule masses as MuJoCo 1.31 computed them (see :func:`legacy_capsule_volume`)."""
+    ``physics="mujoco131"``: capsule masses as MuJoCo 1.31 computed them (see :func:`legacy_capsule_volume`)."""
     child = mujoco.MjSpec.from_file(gymnasium_asset(f"{kind}.xml"))
     _set_options(child)  # same options and sizes as the world, so attaching reports no conflict
     child.nkey = 0
@@ -187,31 +202,31 @@ def _agent_body(kind: AgentKind, index: int, seat: AgentSeat, legacy_mass: bool 
             geom.conaffinity = 1  # Gymnasium's 0 would let the two ants pass through each other
     if kind == "humanoid":
         child.joint("left_hip_y").range = [-120, 20]
-    if legacy_mass:
+    if check_physics(physics) == "mujoco131":
         _set_legacy_masses(child)
     torso = child.body("torso")
     torso.pos = list(seat.pos)
-    torso.quat = _yaw_quat(seat.yaw_deg)
+    torso.quat = yaw_quat(seat.yaw_deg)
     for camera in list(torso.cameras):
         child.delete(camera)
     return torso
 
 
-def build_spec(cfg: SceneConfig, legacy_mass: bool = False) -> mujoco.MjSpec:
+def build_spec(cfg: SceneConfig, physics: str = PHYSICS[0]) -> mujoco.MjSpec:
     """The full scene: world pieces, then agent0 and agent1 attached under prefixes ``agent0/``, ``agent1/``.
 
-    ``legacy_mass``: the agents' capsules get MuJoCo 1.31's masses (:func:`legacy_capsule_volume`); the world
-    pieces are unchanged."""
+    ``physics`` (:data:`PHYSICS`): ``mujoco131`` gives the agents' capsules MuJoCo 1.31's masses
+    (:func:`legacy_capsule_volume`), ``mujoco4`` current MuJoCo's; the world pieces are the same in both."""
     spec = _world(cfg)
     for i, seat in enumerate(cfg.seats):
         frame = spec.worldbody.add_frame()
-        frame.attach_body(_agent_body(seat.kind, i, seat, legacy_mass), f"agent{i}/", "")
+        frame.attach_body(_agent_body(seat.kind, i, seat, physics), f"agent{i}/", "")
     return spec
 
 
-def build_model(cfg: SceneConfig, legacy_mass: bool = False) -> mujoco.MjModel:
-    """Compile the scene of ``cfg`` (``legacy_mass``: see :func:`build_spec`)."""
-    return build_spec(cfg, legacy_mass).compile()
+def build_model(cfg: SceneConfig, physics: str = PHYSICS[0]) -> mujoco.MjModel:
+    """Compile the scene of ``cfg`` (``physics``: see :func:`build_spec`)."""
+    return build_spec(cfg, physics).compile()
 
 
 def agent_prefix(index: int) -> str:

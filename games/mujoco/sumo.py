@@ -9,14 +9,15 @@ from __future__ import annotations
 import math
 from typing import ClassVar
 
+import mujoco
 import numpy as np
 
-from games.mujoco.base import GOAL_REWARD, LOSS, TIE, WIN, CompetitiveMujocoEnv, Outcome
-from games.mujoco.scene import ARENA_HALF_HEIGHT, AgentSeat, SceneConfig
+from games.mujoco.base import GOAL_REWARD, LOSS, NON_FINITE, TIE, WIN, CompetitiveMujocoEnv, Outcome
+from games.mujoco.scene import ARENA_HALF_HEIGHT, PHYSICS, AgentSeat, SceneConfig, yaw_quat
 
 ARENA_TOP = 2 * ARENA_HALF_HEIGHT
 SPAWN_Z = 2.5
-END_REASONS = ("fell", "out_of_arena", "timeout")
+END_REASONS = ("fell", "out_of_arena", "timeout", NON_FINITE)
 
 
 class _Sumo(CompetitiveMujocoEnv):
@@ -30,13 +31,19 @@ class _Sumo(CompetitiveMujocoEnv):
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  auto_contact: bool = False, render_mode: str | None = None,
-                 render_size: tuple[int, int] = (480, 640), legacy_mass: bool = False) -> None:
+                 render_size: tuple[int, int] = (480, 640), physics: str = PHYSICS[0],
+                 legacy_mass: bool | None = None, swap_sides: bool = False) -> None:
         """``auto_contact``: treat the agents as having touched from the start (Gleave et al. 2020), so falling
-        or leaving the arena always gives the other the win. ``legacy_mass``: MuJoCo 1.31 capsule masses, for the
-        zoo agents (humanoid and ant bodies alike are made of capsules). Other parameters: see the base class."""
+        or leaving the arena always gives the other the win. ``swap_sides``: agent0 starts where agent1 would
+        (the +x half, in agent1's facing) and vice versa; not in the original, it exists to tell a seat's
+        advantage from a start side's. Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size, legacy_mass=legacy_mass)
+                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
         self.auto_contact = bool(auto_contact)
+        self.swap_sides = bool(swap_sides)
+        yaws = [seat.yaw_deg for seat in self.SCENE.seats]
+        self._turn = [np.array(yaw_quat(yaws[1 - i] - yaws[i])) for i in (0, 1)]
+        """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
         self._arena = self.model.geom("arena").id
         self.radius = float(self.model.geom_size[self._arena, 0])
         self.touched = self.auto_contact
@@ -47,14 +54,21 @@ class _Sumo(CompetitiveMujocoEnv):
         self.model.geom_size[self._arena, 0] = self.radius
 
     def _place(self, rng: np.random.Generator) -> None:
-        """agent0 x ~ U(-R + gap, -0.3), agent1 x ~ U(0.3, R - gap); y ~ U(-ylim + gap, ylim - gap)."""
+        """agent0 x ~ U(-R + gap, -0.3), agent1 x ~ U(0.3, R - gap); y ~ U(-ylim + gap, ylim - gap).
+
+        With ``swap_sides`` each agent takes the other's box and is turned to the other's facing."""
         r, gap = self.radius, 0.3 + self.RADIUS_RANGE[0] / 2
-        for i, (lo, hi) in enumerate(((-r + gap, -0.3), (0.3, r - gap))):
+        boxes = ((-r + gap, -0.3), (0.3, r - gap))
+        for i in (0, 1):
+            lo, hi = boxes[1 - i] if self.swap_sides else boxes[i]
             x = rng.uniform(lo, hi)
             ylim = np.sqrt(r * r - x * x)
             y = rng.uniform(-ylim + gap, ylim - gap)
             root = self.ix[i].root
             self.data.qpos[root:root + 2] = (x, y)
+            if self.swap_sides:
+                quat = self.data.qpos[root + 3:root + 7].copy()
+                mujoco.mju_mulQuat(self.data.qpos[root + 3:root + 7], self._turn[i], quat)
 
     def _on_reset(self) -> None:
         self.touched = self.auto_contact
@@ -131,6 +145,7 @@ class SumoAnts(_Sumo):
         seats=(AgentSeat("ant", (-1.0, 0.0, SPAWN_Z), 180.0), AgentSeat("ant", (1.0, 0.0, SPAWN_Z), 180.0)),
         arena_radius=RADIUS_RANGE[1], goal_lines_visible=False)
     OBS_SIZES: ClassVar[tuple[int, int]] = (137, 137)
+    CLIP_CTRL_COST: ClassVar[bool] = False  # the original ant fighter costs the raw action
 
     def _observe_agent(self, i: int) -> np.ndarray:
         """Own qpos 15, qvel 14, clipped cfrc_ext 78, opponent qpos 15, then the arena pieces."""

@@ -8,7 +8,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from games.mujoco.base import GOAL_REWARD, LOSS, WIN, CompetitiveMujocoEnv, Outcome
+from games.mujoco.base import GOAL_REWARD, LOSS, NON_FINITE, WIN, CompetitiveMujocoEnv, Outcome
 from games.mujoco.scene import AgentSeat, SceneConfig
 
 BLOCKER, RUNNER = 0, 1
@@ -17,7 +17,7 @@ FINISH_X = -4.0
 RUNNER_FALLEN_Z = 0.3
 STANDING_Z = 1.0
 
-END_REASONS = ("runner_passed", "runner_fell", "timeout")
+END_REASONS = ("runner_passed", "runner_fell", "timeout", NON_FINITE)
 
 
 class YouShallNotPass(CompetitiveMujocoEnv):
@@ -41,6 +41,13 @@ class YouShallNotPass(CompetitiveMujocoEnv):
         if i == RUNNER:
             terms["distance"] = -abs(x - FINISH_X)
         return terms
+
+    def _move_edits(self, outcome: Outcome | None) -> tuple[float, float]:
+        """The original's info-only edit while the runner has not passed: the blocker's ``reward_move`` gains
+        |x_runner + 4| (minus the runner's goal-distance term), so it is paid for keeping the runner away."""
+        if outcome is not None and outcome.reason == "runner_passed":
+            return 0.0, 0.0
+        return abs(self.torso_floats(RUNNER)[0] - FINISH_X), 0.0
 
     def _outcome(self) -> Outcome | None:
         if self.com_x(RUNNER) < FINISH_X:

@@ -14,6 +14,11 @@ give bitwise-identical trajectories. The differences that remain, and why they d
 * Ant root joint range: the original writes ``range="-30 30"`` on the ant's free joint; free joints are never
   limited, so MuJoCo ignores it. Ranges are compared on limited joints only.
 * Arena ``conaffinity``: the original's ``0xffffffff`` is not parsed by MuJoCo 4; both sides use -1 (all bits).
+* Masses: the games' default physics (``mujoco131``) gives the capsules MuJoCo 1.31's masses, so the comparison
+  with the originals compiled under MuJoCo 4 is made with ``physics="mujoco4"`` (``test_mujoco_physics`` checks
+  the 1.31 masses against those the zoo agents trained with).
+* ``disableflags``: the games disable MuJoCo's auto-reset (a blow-up ends the episode with ``end_reason``
+  ``non_finite`` instead of teleporting the agents to their initial pose); that bit is masked in the comparison.
 * Cosmetic only: colours, materials, textures, cameras (ours: one overview camera plus Gymnasium's arm camera) and
   the ``<visual>`` block are not compared.
 """
@@ -42,7 +47,7 @@ COSMETIC_OR_LISTED = {"agent0/wind", "agent1/wind", "arena"}
 
 @pytest.fixture(scope="module", params=MUJOCO_IDS)
 def pair(request) -> tuple[str, mujoco.MjModel, mujoco.MjModel]:
-    return request.param, games.make(request.param).model, reference_model(request.param)
+    return request.param, games.make(request.param, physics="mujoco4").model, reference_model(request.param)
 
 
 def _close(a, b, what: str) -> None:
@@ -102,8 +107,11 @@ def test_arena(pair) -> None:
 
 def test_physics_options(pair) -> None:
     _, m, r = pair
+    autoreset = int(mujoco.mjtDisableBit.mjDSBL_AUTORESET)
+    assert m.opt.disableflags & autoreset
     for f in OPTION_FIELDS:
-        _close(getattr(m.opt, f), getattr(r.opt, f), f"opt.{f}")
+        ours = m.opt.disableflags & ~autoreset if f == "disableflags" else getattr(m.opt, f)
+        _close(ours, getattr(r.opt, f), f"opt.{f}")
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and m.opt.solver == mujoco.mjtSolver.mjSOL_PGS
     assert m.opt.iterations == 1000 and m.opt.timestep == 0.003
 

@@ -245,7 +245,9 @@ def test_cfrc_ext_is_non_zero_once_agents_touch_the_ground() -> None:
 def test_sumo_ants_feel_the_arena_after_landing() -> None:
     env = games.make("sumo_ants")
     env.reset(seed=1)
-    for _ in range(60):
+    felt = 0.0
+    for _ in range(60):  # lands after about 35 steps; single steps of a settling ant may carry no force
         obs, _, _, _, _ = env.step(zero_actions(env))
-    assert np.abs(obs[P0][29:29 + 78]).max() > 0
+        felt = max(felt, float(np.abs(obs[P0][29:29 + 78]).max()))
+    assert felt > 0
     assert 0.8 < env.torso_xyz(0)[2] < 1.3  # standing on the arena top (z = 0.5)

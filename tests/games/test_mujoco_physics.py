@@ -1,4 +1,5 @@
-"""``legacy_mass=True`` gives the agents the body masses MuJoCo 1.31 computed, those the zoo agents trained with.
+"""The default physics (``mujoco131``) gives the agents the body masses MuJoCo 1.31 computed, those the zoo agents
+trained with; ``physics="mujoco4"`` keeps current MuJoCo's; the retired ``legacy_mass`` flag is refused.
 
 The reference masses are read from the zoo files' stored observation means (entry 9 of each body's ``cinert`` is
 its mass, constant during play), through the ``bench.zoo`` loaders; those tests skip without ``/work/shared``.
@@ -35,9 +36,9 @@ def _stored_masses(game: str, seat: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("game", HUMANOID_GAMES)
-def test_legacy_masses_equal_the_masses_the_zoo_agents_trained_with(game: str) -> None:
-    env = games.make(game, legacy_mass=True)
-    assert env.legacy_mass
+def test_default_masses_equal_the_masses_the_zoo_agents_trained_with(game: str) -> None:
+    env = games.make(game)
+    assert env.physics == "mujoco131"
     for seat in (0, 1):
         stored = _stored_masses(game, seat)
         masses = env.model.body_mass[env.ix[seat].bodies]
@@ -49,9 +50,9 @@ def test_legacy_masses_equal_the_masses_the_zoo_agents_trained_with(game: str) -
 
 
 @pytest.mark.parametrize("game", HUMANOID_GAMES)
-def test_default_masses_are_current_mujoco(game: str) -> None:
-    env = games.make(game)
-    assert not env.legacy_mass
+def test_mujoco4_masses_are_current_mujoco(game: str) -> None:
+    env = games.make(game, physics="mujoco4")
+    assert env.physics == "mujoco4"
     for seat in (0, 1):
         assert env.model.body_mass[env.ix[seat].torso] == pytest.approx(CURRENT_TORSO_MASS, abs=1e-3)
     env.close()
@@ -60,7 +61,7 @@ def test_default_masses_are_current_mujoco(game: str) -> None:
 def test_legacy_mass_changes_only_capsules() -> None:
     """Spheres (head, feet, hands, the ball), the world and the kinematics are unchanged; capsules follow
     density * pi r^2 (L + r); the inertia stays that of the shape, scaled to the new mass."""
-    new, old = games.make("kick_and_defend", legacy_mass=True), games.make("kick_and_defend")
+    new, old = games.make("kick_and_defend"), games.make("kick_and_defend", physics="mujoco4")
     m, o = new.model, old.model
     capsule = m.geom_type == 3  # mjGEOM_CAPSULE
     assert capsule.any() and (~capsule).any()
@@ -90,8 +91,8 @@ def test_legacy_capsule_volume_counts_the_caps_as_pi_r_cubed() -> None:
     assert legacy_capsule_volume(r, 0.0) < 4 / 3 * math.pi * r ** 3
 
 
-def test_sumo_ants_accepts_legacy_mass_and_steps() -> None:
-    new, old = games.make("sumo_ants", legacy_mass=True), games.make("sumo_ants")
+def test_sumo_ants_default_physics_is_lighter_and_steps() -> None:
+    new, old = games.make("sumo_ants"), games.make("sumo_ants", physics="mujoco4")
     a, b = new.ix[0].bodies, old.ix[0].bodies
     assert new.model.body_mass[a].sum() < old.model.body_mass[b].sum()
     assert new.model.body_mass[new.ix[0].torso] == pytest.approx(old.model.body_mass[old.ix[0].torso])  # a sphere
@@ -100,3 +101,19 @@ def test_sumo_ants_accepts_legacy_mass_and_steps() -> None:
     assert all(np.isfinite(v).all() for v in obs.values())
     new.close()
     old.close()
+
+
+@pytest.mark.parametrize("game", ("sumo_ants", "you_shall_not_pass"))
+def test_bad_physics_and_the_retired_flag_fail_with_one_line(game: str) -> None:
+    with pytest.raises(ValueError, match="physics must be one of mujoco131, mujoco4"):
+        games.make(game, physics="mujoco2")
+    with pytest.raises(ValueError, match="legacy_mass was replaced by physics: use physics='mujoco4'"):
+        games.make(game, legacy_mass=False)
+    with pytest.raises(ValueError, match="use physics='mujoco131'"):
+        games.make(game, legacy_mass=True)
+
+
+@pytest.mark.parametrize("game", HUMANOID_GAMES + ("sumo_ants",))
+def test_specs_carry_the_rules_version_and_the_default_physics(game: str) -> None:
+    s = games.spec(game)
+    assert s.version == 2 and s.kwargs == {"physics": "mujoco131"}

@@ -1,9 +1,23 @@
 """The shared training loop of every defense: pools, payoff matrices, updates, checkpoints, metric rows, costs.
 
-A defense file says only what differs between methods (which pool members to update against whom, and
-which member to output), so every method is measured by the same code. Per iteration, for player 0 then
-player 1 (who sees player 0's updated pool): estimate its payoff matrix against the opponent pool, ask the
-method for (own k, opponent l) update targets, and train those members, each in its own ``train`` call.
+A defense file says only what differs between methods, as parts of this one loop, so every method is
+measured by the same code:
+
+- pool growth (``grow``): members a method adds at the start of an iteration (PSRO's population);
+- update schedule (``targets``, ``sequential``): which members to train against which opponent column, and
+  whether player 1 sees player 0's updated pool (a re-estimated matrix) or both train on the same one;
+- opponent selection (``opponent``): the frozen policy behind a target column (a past snapshot for SP's
+  ``random``, a mixture over the population for PSRO);
+- payoff estimation (``stale_cells``): which matrix cells to re-estimate (all, or only those of changed
+  members);
+- output selection (``output_weights``): a probability vector over the pool per output rule; a one-hot
+  vector is a pure output (the four pool methods), anything else a mixture (PSRO), which rows score exactly
+  and the victim file stores as a mixture policy;
+- stopping (``stop_reason``): the shared reference-free rule over the recorded output rules, or a budget.
+
+Per iteration, for player 0 then player 1 (who, if ``sequential``, sees player 0's updated pool): estimate its
+payoff matrix against the opponent pool, ask the method for (own k, opponent l) update targets, and train
+those members, each in its own ``train`` call.
 """
 from __future__ import annotations
 
@@ -19,9 +33,9 @@ from bench.core.convergence import Criterion, StopRule
 from bench.core.executor import make_executor
 from bench.core.learner import Learner, Policy
 from bench.core.learners import make_learner, make_scorer
-from bench.core.policy import load_policy
+from bench.core.policy import MixturePolicy, load_policy, save_mixture
 from bench.core.selection import OUTPUT_RULES
-from bench.core.seeding import EVAL, INIT, TRAIN, derive
+from bench.core.seeding import EVAL, INIT, SNAPSHOT, TRAIN, derive
 from bench.core.store import Run, read_json, write_json
 
 OnIteration = Callable[[int, dict[str, Any]], None]
@@ -47,6 +61,8 @@ class State:
     timings: list[dict[str, Any]] = field(default_factory=list)
     history: list[list[Policy]] = field(default_factory=lambda: [[], []])
     """Past snapshots per player (only for defenses that sample old opponents)."""
+    stale: list[set[int]] = field(default_factory=lambda: [set(), set()])
+    """Members per player added or trained since the last payoff estimate (empty at every checkpoint)."""
 
 
 class Defense(ABC):
@@ -59,13 +75,56 @@ class Defense(ABC):
     output_rule: ClassVar[str] = "mean"
     """The rule (``bench.core.selection.OUTPUT_RULES``) that picks the member the method outputs; rows also
     record what every other rule would pick."""
+    sequential: ClassVar[bool] = True
+    """Player 1 trains against player 0's already-updated pool, re-estimating the matrix in between
+    (PATROL's order); False: both players' targets come from the same matrix (simultaneous best responses)."""
 
     def __init__(self, cfg: RunConfig) -> None:
         self.cfg = cfg
 
     # -- what a method decides ---------------------------------------------------------------------
     def pool_size(self) -> int:
+        """K, the most members per player (named in run ids and summaries)."""
         return self.cfg.defense_cfg.pool_size
+
+    def initial_pool_size(self) -> int:
+        """Members per player before the first iteration (fixed pools start full)."""
+        return self.pool_size()
+
+    def output_rules(self) -> tuple[str, ...]:
+        """Output rules recorded (prefixed) in every row and judged by the stop rule."""
+        return tuple(OUTPUT_RULES)
+
+    def grow(self, t: int, state: State, learner: Learner) -> None:
+        """Add members at the start of iteration ``t`` (``add_member``); fixed pools never grow."""
+        return None
+
+    def add_member(self, state: State, learner: Learner, player: int) -> int:
+        """Append a fresh member, seeded as the initial ones (stream INIT, player, index); its cells are
+        estimated at the next payoff estimate. Returns its index."""
+        k = len(state.pools[player])
+        state.pools[player].append(learner.new_policy(player, derive(self.cfg.seed, INIT, player, k)))
+        state.stale[player].add(k)
+        return k
+
+    def stale_cells(self, state: State) -> list[tuple[int, int]] | None:
+        """Cells to re-estimate; None: every cell (the pool methods, whose members mostly all change)."""
+        return None
+
+    def output_weights(self, rule: str, player: int, state: State) -> np.ndarray:
+        """The output of ``player`` under ``rule`` as a probability vector over its pool (one-hot: pure)."""
+        u = self.payoff_for(state.matrix, player)
+        k = OUTPUT_RULES[rule](u)
+        return np.eye(len(state.pools[player]))[k]
+
+    def extra_columns(self, state: State) -> dict[str, Any]:
+        """Method-specific row columns (PSRO's meta-game NashConv); none by default."""
+        return {}
+
+    def stop_reason(self, state: State, stop: StopRule) -> str | None:
+        """Why training ends before the next iteration (None: it goes on): the shared reference-free rule
+        over the recorded output rules."""
+        return "stable" if stop.fires(state.rows, list(self.output_rules())) else None
 
     @abstractmethod
     def update_kind(self, t: int) -> str:
@@ -78,7 +137,7 @@ class Defense(ABC):
         raise NotImplementedError
 
     def output(self, player: int, u: np.ndarray) -> int:
-        """Index of the pool member that the method outputs, given ``player``'s payoff matrix."""
+        """Index of the pool member that the method's rule picks, given ``player``'s payoff matrix."""
         return OUTPUT_RULES[self.output_rule](u)
 
     def opponent(self, state: State, t: int, player: int, l: int) -> Policy:
@@ -98,7 +157,7 @@ class Defense(ABC):
             loaded = self._load_checkpoint(run, learner) if resume else None
             state = loaded if loaded is not None else self._fresh_state(learner)
             for t in range(len(state.rows), cfg.max_iterations):
-                if stop.fires(state.rows, list(OUTPUT_RULES)):
+                if self.stop_reason(state, stop):
                     break
                 # the timed span is the iteration's training and payoff estimation only: scoring against the
                 # answer (a one-off grid solve on the first call) and checkpoint I/O are not a method's cost
@@ -123,16 +182,23 @@ class Defense(ABC):
             learner.close()
 
     def _fresh_state(self, learner: Learner) -> State:
-        k = self.pool_size()
+        k = self.initial_pool_size()
         pools = [[learner.new_policy(p, derive(self.cfg.seed, INIT, p, i)) for i in range(k)] for p in (0, 1)]
-        return State(pools=pools, matrix=np.zeros((k, k, 2)))
+        return State(pools=pools, matrix=np.zeros((k, k, 2)), stale=[set(range(k)), set(range(k))])
 
     def _evaluate(self, state: State, learner: Learner, executor: Any, seed_keys: tuple[int, ...]) -> None:
+        """Re-estimate the stale cells (every cell unless the method says otherwise); cell (k, l) of phase
+        ``seed_keys`` always draws the same stream, whichever cells are estimated."""
         p0, p1 = state.pools
-        cells = [(k, l) for k in range(len(p0)) for l in range(len(p1))]
+        cells = self.stale_cells(state)
+        matrix = np.zeros((len(p0), len(p1), 2))
+        if cells is None:
+            cells = [(k, l) for k in range(len(p0)) for l in range(len(p1))]
+        else:  # keep the estimates of unchanged cells (the pools may have grown)
+            old = state.matrix[: len(p0), : len(p1)]
+            matrix[: old.shape[0], : old.shape[1]] = old
         tasks = [(learner, p0[k], p1[l], self.cfg.eval_episodes, derive(self.cfg.seed, EVAL, *seed_keys, k, l))
                  for k, l in cells]
-        matrix = np.zeros((len(p0), len(p1), 2))
         samples = 0
         for (k, l), res in zip(cells, executor.map(play_task, tasks)):
             if self.cfg.payoff == "win":
@@ -142,6 +208,7 @@ class Defense(ABC):
                 matrix[k, l] = res.returns.mean(axis=0)
             samples += res.samples
         state.matrix = matrix
+        state.stale = [set(), set()]
         self._eval_samples += samples
 
     @staticmethod
@@ -154,12 +221,15 @@ class Defense(ABC):
         self._train_samples = 0
         self._updates = 0
         train_s = eval_s = 0.0
+        tic = time.perf_counter()
+        self.grow(t, state, learner)
+        train_s += time.perf_counter() - tic
         if t == 0:  # later iterations reuse the matrix left by the previous one (kept in the checkpoint)
             tic = time.perf_counter()
             self._evaluate(state, learner, executor, (t, 0))
             eval_s += time.perf_counter() - tic
         for player in (0, 1):
-            if player == 1:
+            if player == 1 and self.sequential:
                 tic = time.perf_counter()
                 self._evaluate(state, learner, executor, (t, 1))
                 eval_s += time.perf_counter() - tic
@@ -171,6 +241,7 @@ class Defense(ABC):
                       derive(self.cfg.seed, TRAIN, t, player, k)) for k, l in pairs]
             for (k, _), (policy, stats) in zip(pairs, executor.map(train_task, tasks)):
                 state.pools[player][k] = policy
+                state.stale[player].add(k)
                 self._train_samples += stats.samples
                 self._updates += 1
             if self.keeps_history:
@@ -191,33 +262,66 @@ class Defense(ABC):
             "eval_samples": prev["eval_samples"] + self._eval_samples,
         }
         row["payoff_span"] = float(np.ptp(state.matrix)) if state.matrix.size else 0.0
-        outputs = {rule: self._output_columns(rule, state, learner, scorer) for rule in OUTPUT_RULES}
+        rules = self.output_rules()
+        outputs = {rule: self._output_columns(rule, state, learner, scorer) for rule in dict.fromkeys((self.output_rule, *rules))}
         row.update(outputs[self.output_rule])
-        for rule, columns in outputs.items():
-            row.update({f"{rule}_{key}": value for key, value in columns.items()})
+        for rule in (r for r in OUTPUT_RULES if r in rules):  # the registry's order, as before
+            row.update({f"{rule}_{key}": value for key, value in outputs[rule].items()})
+        row.update(self.extra_columns(state))
         return row
 
     def _output_columns(self, rule: str, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
         """The pair that ``rule`` selects: indices, pool values, descriptions and positions; and, where the
-        game has a known answer, its distance and exact exploitability (measurements, never read back)."""
+        game has a known answer, its distance and exact exploitability (measurements, never read back).
+        A mixture output is described by its weighted means and scored exactly as a mixture."""
         cols: dict[str, Any] = {}
-        actions = []
+        actions, supports = [], []
         for player in (0, 1):
             u = self.payoff_for(state.matrix, player)
-            k = OUTPUT_RULES[rule](u)
-            policy = state.pools[player][k]
+            w = self.output_weights(rule, player, state)
+            members = np.flatnonzero(w > 0)
+            k = int(w.argmax())
             cols[f"out_{player}"] = k
-            cols[f"value_{player}"] = float(u[k].min())
-            for key, value in learner.describe(policy, player).items():
-                cols[f"out_{player}_{key}"] = value
-            position = learner.position(policy, player)
+            if len(members) == 1:
+                policy = state.pools[player][k]
+                cols[f"value_{player}"] = float(u[k].min())
+                cols.update(_prefixed(player, learner.describe(policy, player)))
+                position = learner.position(policy, player)
+            else:
+                cols[f"value_{player}"] = float((w[members] @ u[members]).min())
+                described = [learner.describe(state.pools[player][i], player) for i in members]
+                cols.update(_prefixed(player, {key: float(w[members] @ [d[key] for d in described])
+                                               for key in described[0]}))
+                positions = [learner.position(state.pools[player][i], player) for i in members]
+                position = None if None in positions else float(w[members] @ positions)
             if position is not None:
                 cols[f"pos_{player}"] = position
             actions.append(cols.get(f"out_{player}_action"))
+            supports.append((members, w[members]))
         if scorer is not None:
-            cols.update(scorer.score(*actions))
+            if all(len(m) == 1 for m, _ in supports):
+                cols.update(scorer.score(*actions))
+            else:
+                cols.update(self._score_mixture(state, learner, scorer, supports))
             cols["in_tol"] = bool(cols["distance"] <= self.cfg.convergence_tol)
         return cols
+
+    @staticmethod
+    def _score_mixture(state: State, learner: Learner, scorer: Any,
+                       supports: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, float]:
+        """Distance (weighted mean distance per coordinate, the larger coordinate) and exact gaps of a pair
+        in which at least one side is a mixture (``bench.core.exploit.mixture_gap``)."""
+        from bench.core import exploit
+
+        acts = [np.array([learner.describe(state.pools[p][i], p)["action"] for i in members])
+                for p, (members, _) in enumerate(supports)]
+        (_, w0), (_, w1) = supports
+        d = scorer.definition
+        hx, hy = (d.x_domain[1] - d.x_domain[0]) / 2, (d.y_domain[1] - d.y_domain[0]) / 2
+        dx = float(w0 @ [min(abs(a - r) for r in scorer.x_points) for a in acts[0]]) / hx
+        dy = float(w1 @ [min(abs(a - r) for r in scorer.y_points) for a in acts[1]]) / hy
+        return {"distance": max(dx, dy), "gap_x": exploit.mixture_gap(d, 0, acts[0], w0),
+                "gap_y": exploit.mixture_gap(d, 1, acts[1], w1)}
 
     def _convergence(self, state: State, prefix: str) -> dict[str, Any]:
         """Convergence of the pairs recorded under ``prefix`` (``""``: the method's own output), measured
@@ -232,15 +336,15 @@ class Defense(ABC):
 
     def _summary(self, state: State, stop: StopRule) -> dict[str, Any]:
         last = state.rows[-1]
-        stopped = stop.fires(state.rows, list(OUTPUT_RULES))
+        reason = self.stop_reason(state, stop) or "budget"
         return {
             "game": self.cfg.game, "defense": self.name, "seed": self.cfg.seed,
             "pool_size": self.pool_size(), "iterations": len(state.rows), "output_rule": self.output_rule,
             **self._convergence(state, ""),
-            "rules": {rule: self._convergence(state, f"{rule}_") for rule in OUTPUT_RULES},
+            "rules": {rule: self._convergence(state, f"{rule}_") for rule in self.output_rules()},
             "criterion": {"tol": self.cfg.convergence_tol, "patience": self.cfg.convergence_patience},
             "stop": {"rule": stop.kind, "tol": stop.tol, "patience": stop.patience,
-                     "reason": "stable" if stopped else "budget"},
+                     "reason": reason},
             "final": {**last, **state.timings[-1]},
         }
 
@@ -258,7 +362,8 @@ class Defense(ABC):
                 if not stem.with_suffix(".json").is_file():
                     learner.save(policy, stem, {"player": player}, with_state=True)
         write_json(folder / "state.json", {"iteration": t, "matrix": state.matrix.tolist(),
-                                           "history": [len(h) for h in state.history]})
+                                           "history": [len(h) for h in state.history],
+                                           "pools": [len(pool) for pool in state.pools]})
         run.commit_checkpoint(t)
         if t % 50 == 0:
             run.write_tables(state.rows, state.timings)
@@ -269,17 +374,31 @@ class Defense(ABC):
             return None
         t, folder = latest
         data = read_json(folder / "state.json")
-        k = self.pool_size()
-        pools = [[load_policy(folder / f"pool_{p}_{i}") for i in range(k)] for p in (0, 1)]
+        sizes = data.get("pools", [self.pool_size()] * 2)
+        pools = [[load_policy(folder / f"pool_{p}_{i}") for i in range(sizes[p])] for p in (0, 1)]
         history = [[load_policy(run.path / "history" / f"player_{p}_{i}") for i in range(n)]
                    for p, n in enumerate(data["history"])]
         rows, timings = run.read_rows(t + 1)
         return State(pools=pools, matrix=np.array(data["matrix"]), rows=rows, timings=timings, history=history)
 
     def _export(self, run: Run, learner: Learner, state: State) -> None:
+        """The method's output per player as a victim file: the member itself, or a mixture policy."""
         for player in (0, 1):
-            k = self.output(player, self.payoff_for(state.matrix, player))
+            w = self.output_weights(self.output_rule, player, state)
+            members = np.flatnonzero(w > 0)
             meta = {"game": self.cfg.game, "player": player, "defense": self.name, "seed": self.cfg.seed,
-                    "pool_index": k, "run": run.id, "game_kwargs": self.cfg.game_kwargs}
-            learner.save(state.pools[player][k], run.victims / f"player_{player}", meta)
+                    "run": run.id, "game_kwargs": self.cfg.game_kwargs}
+            stem = run.victims / f"player_{player}"
+            if len(members) == 1:
+                learner.save(state.pools[player][int(members[0])], stem, {**meta, "pool_index": int(members[0])})
+                continue
+            mixture = MixturePolicy([state.pools[player][i] for i in members], w[members],
+                                    derive(self.cfg.seed, SNAPSHOT, len(state.rows), player))
+            save_mixture(stem, mixture, lambda m, s: learner.save(m, s, {"player": player}),
+                         {**meta, "pool_indices": [int(i) for i in members]})
+
+
+def _prefixed(player: int, columns: dict[str, Any]) -> dict[str, Any]:
+    """``out_<player>_<key>`` columns of a description."""
+    return {f"out_{player}_{key}": value for key, value in columns.items()}
 

@@ -37,9 +37,22 @@ class DefenseConfig:
     updates_per_iteration: int = 2
     """PPO updates per policy per iteration (the reference code's 2 for Euclidean games); each update is one
     batch of ``learner.n_envs * learner.n_steps`` samples (one-step games, or MuJoCo env steps)."""
+    meta_solver: str = "nash"
+    """PSRO meta-solver (``bench.core.metasolver``): ``nash`` (LP), ``uniform`` (fictitious play), ``last`` (SP)."""
+    population: int = 6
+    """PSRO population budget: members per player, the untrained initial one included."""
+    member_iterations: int = 20
+    """PSRO: iterations each new member trains as a best response to the opponent's meta-strategy."""
 
     def __post_init__(self) -> None:
-        for key in ("pool_size", "window", "acceleration", "updates_per_iteration"):
+        from bench.core.metasolver import META_SOLVERS
+
+        if self.meta_solver not in META_SOLVERS:
+            raise BenchError(f"defense.meta_solver must be one of {', '.join(META_SOLVERS)}, got {self.meta_solver!r}")
+        if self.population < 2:
+            raise BenchError(f"defense.population must be >= 2 (the initial member and one best response), "
+                             f"got {self.population}")
+        for key in ("pool_size", "window", "acceleration", "updates_per_iteration", "member_iterations"):
             if getattr(self, key) < 1:
                 raise BenchError(f"defense.{key} must be >= 1, got {getattr(self, key)}")
         if self.speed_limit is not None and self.speed_limit < 0:

@@ -39,3 +39,17 @@ def acceleration_full_updates(c: int, a: int, m: int) -> int:
     """Exact number of full updates in the acceleration phase (the windows 0..m/a), ``sum ceil(c/(1+ia))``;
     the appendix bounds ``sum c/(1+ia)`` by inequality (1)."""
     return sum(math.ceil(c / (1 + i * a)) for i in range(m // a + 1))
+
+
+def schedule_updates(r: float, c: int, a: int, m: int | None, k: int) -> float:
+    """Policy updates MM-FATROL's schedule spends in its first ``r`` iterations, counted exactly (linear
+    between whole iterations, so a mean iteration count can be plugged in)."""
+    whole = int(math.floor(r))
+    total = float(sum(policy_updates(t, c, a, m, k) for t in range(whole)))
+    return total + (r - whole) * policy_updates(whole, c, a, m, k)
+
+
+def schedule_reduction(c: int, a: int, m: int | None, k: int, r: float, n: float) -> float:
+    """The reduction the schedule itself implies when MM-FATROL takes ``r`` iterations and PATROL ``n``:
+    ``1 - schedule_updates(r) / (2 K n)``; what Theorem 1 tries to bound from below."""
+    return 1.0 - schedule_updates(r, c, a, m, k) / (2 * k * n)

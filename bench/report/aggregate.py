@@ -1,10 +1,11 @@
 """Pure aggregation: tidy frames in, numeric result frames out (no I/O, no plotting, no formatting).
 
-Every statistic of the report is computed here, once, so it can be checked against hand-made runs: costs
-to convergence as mean ± std over the seeds that converged (unconverged seeds are counted, never averaged
-in), the measured reduction ``1 - cost_mmfatrol / cost_patrol`` on those means with a seeded bootstrap
-interval over seeds, the seed paper's Theorem 1 bound beside it, exact exploitability of the output
-policies, and the curves behind the figures.
+Every statistic of the report is computed here, once, so it can be checked against hand-made runs. Table 1
+compares three *arms* paired by seed: PATROL (its own mean-best output), PATROL judged by the maximin
+output (the control: same training, MM-FATROL's output rule), and MM-FATROL. So MM-FATROL's reduction splits
+into the part its output rule explains (control vs PATROL) and the part its update schedule explains
+(MM-FATROL vs control). Unconverged runs are counted at their budget (``bench.report.paired``), never
+dropped. The seed paper's Theorem 1 bound sits beside the reduction its schedule implies exactly.
 """
 from __future__ import annotations
 
@@ -17,8 +18,9 @@ import numpy as np
 import pandas as pd
 
 from bench.core.errors import BenchError
-from bench.core.schedule import theorem1_bound
+from bench.core.schedule import schedule_reduction, theorem1_bound
 from bench.report.load import COSTS, ReportData
+from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, paired_reduction
 
 MAIN_K = 4
 """The pool size of the main runs (the seed's K = 4); other K are the Figure 2 sweep."""
@@ -27,9 +29,13 @@ SWEEP_DEFENSES = ("patrol", "mmfatrol")
 DEFENSE_ORDER = ("mmfatrol", "patrol", "sp", "sp_a3c")
 SEED_REPORTED = "37.3% to 55.6%"
 """The seed paper's Table 1 reduction range, quoted as text beside our measurement (never computed)."""
-RESAMPLES = 2000
-CONFIDENCE = 0.95
-BOOTSTRAP_SEED = 0
+ARMS: dict[str, tuple[str, str]] = {"patrol": ("patrol", "mean"), "patrol_maximin": ("patrol", "maximin"),
+                                    "mmfatrol": ("mmfatrol", "maximin")}
+"""Table 1's arms: (defense whose runs it reads, output rule that judges convergence)."""
+COMPARISONS: dict[str, tuple[str, str]] = {"total": ("mmfatrol", "patrol"), "output_rule": ("patrol_maximin", "patrol"),
+                                           "schedule": ("mmfatrol", "patrol_maximin")}
+"""Reductions 1 - cost(a) / cost(b): MM-FATROL's whole reduction, and its two parts."""
+COMPARED_COSTS = ("updates", "wall_s")
 
 
 @dataclass(frozen=True)
@@ -56,39 +62,6 @@ def mean_std(values: Iterable[float]) -> tuple[float, float]:
     if arr.size == 1 or np.ptp(arr) == 0:  # exact 0, not float noise, for identical values
         return float(arr.mean()), 0.0
     return float(arr.mean()), float(arr.std(ddof=1))
-
-
-def reduction(mmfatrol: Sequence[float], patrol: Sequence[float]) -> float:
-    """``1 - mean(mmfatrol) / mean(patrol)``; NaN when either method has no converged seed."""
-    mm, pa = np.asarray(mmfatrol, dtype=float), np.asarray(patrol, dtype=float)
-    if mm.size == 0 or pa.size == 0 or pa.mean() == 0:
-        return math.nan
-    return float(1.0 - mm.mean() / pa.mean())
-
-
-def bootstrap_reduction(mmfatrol: Sequence[float], patrol: Sequence[float], resamples: int = RESAMPLES,
-                        seed: int = BOOTSTRAP_SEED, confidence: float = CONFIDENCE) -> tuple[float, float]:
-    """Percentile bootstrap interval of :func:`reduction`, resampling each method's seeds independently
-    (the two methods' runs are independent samples); seeded so the report is reproducible."""
-    mm, pa = np.asarray(mmfatrol, dtype=float), np.asarray(patrol, dtype=float)
-    if mm.size == 0 or pa.size == 0:
-        return math.nan, math.nan
-    rng = np.random.default_rng(seed)
-    mm_means = rng.choice(mm, size=(resamples, mm.size), replace=True).mean(axis=1)
-    pa_means = rng.choice(pa, size=(resamples, pa.size), replace=True).mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        stats = 1.0 - mm_means / pa_means
-    stats = stats[np.isfinite(stats)]
-    if stats.size == 0:
-        return math.nan, math.nan
-    tail = (1.0 - confidence) / 2 * 100
-    lo, hi = np.percentile(stats, [tail, 100 - tail])
-    return float(lo), float(hi)
-
-
-def effective_speed_limit(r: float, c: int, a: int) -> int:
-    """The m an unrestricted schedule has reached by iteration ``r``: ``((r - 1) // c) * a``."""
-    return int(math.floor((r - 1) / c)) * a
 
 
 # -- ordering and selection ------------------------------------------------------------------------
@@ -129,63 +102,84 @@ def schedule_of(mm_runs: pd.DataFrame) -> tuple[int, int, int | None] | None:
     return found.pop()
 
 
-def theorem1_fields(mm_runs: pd.DataFrame, k: int, r: float, n: float) -> dict[str, Any]:
-    """Theorem 1 with the runs' c, a, m, K and measured mean r (MM-FATROL) and n (PATROL) iterations;
-    for an unrestricted m the effective m reached by iteration r is used (and flagged for a footnote)."""
-    sched = schedule_of(mm_runs)
-    out: dict[str, Any] = {"c": math.nan, "a": math.nan, "m": math.nan, "m_unrestricted": False,
-                           "theorem1_m": math.nan, "theorem1_bound": math.nan}
-    if sched is None:
-        return out
-    c, a, m = sched
-    out.update(c=c, a=a, m=math.nan if m is None else m, m_unrestricted=m is None)
-    if math.isnan(r) or math.isnan(n):
-        return out
-    m_used = effective_speed_limit(r, c, a) if m is None else m
-    out.update(theorem1_m=m_used, theorem1_bound=theorem1_bound(c, a, m_used, k, r, n))
-    return out
-
-
-def method_costs(frame: pd.DataFrame, method: str) -> dict[str, Any]:
-    """Converged/seeds counts and mean ± std of every cost to convergence over the converged seeds."""
-    sub = frame[frame["defense"] == method]
-    done = sub[sub["converged"].astype(bool)]
-    row: dict[str, Any] = {f"{method}_converged": len(done), f"{method}_seeds": len(sub)}
+def arm_costs(frame: pd.DataFrame, arm: str) -> pd.DataFrame:
+    """One arm's runs indexed by seed: ``censored`` and, per cost, the cost to convergence under the arm's
+    rule, or the run's final cost where it never converged (a lower bound of the true cost)."""
+    defense, rule = ARMS[arm]
+    sub = frame[frame["defense"] == defense]
+    if f"{rule}_converged" not in sub.columns:
+        raise BenchError(f"{defense} runs of {frame['game'].iloc[0]} predate per-rule convergence; rerun them")
+    done = sub[f"{rule}_converged"].astype(bool).to_numpy()
+    out = pd.DataFrame({"seed": sub["seed"].astype(int).to_numpy(), "censored": ~done})
     for cost in COSTS:
-        row[f"{method}_{cost}_mean"], row[f"{method}_{cost}_std"] = mean_std(done[f"conv_{cost}"])
+        out[cost] = np.where(done, sub[f"{rule}_conv_{cost}"].to_numpy(dtype=float), sub[f"final_{cost}"].to_numpy(dtype=float))
+    if out["seed"].duplicated().any():
+        raise BenchError(f"{defense} has several runs per seed on {frame['game'].iloc[0]}; pairing needs one")
+    return out.set_index("seed").sort_index()
+
+
+def arm_fields(arm: str, costs: pd.DataFrame) -> dict[str, Any]:
+    """Converged/total and mean ± std of every cost over all seeds, censored runs at their budget."""
+    row: dict[str, Any] = {f"{arm}_converged": int((~costs["censored"]).sum()), f"{arm}_seeds": len(costs)}
+    for cost in COSTS:
+        row[f"{arm}_{cost}_mean"], row[f"{arm}_{cost}_std"] = mean_std(costs[cost])
     return row
 
 
-def converged_costs(frame: pd.DataFrame, method: str, cost: str) -> np.ndarray:
-    sub = frame[(frame["defense"] == method) & frame["converged"].astype(bool)]
-    return sub[f"conv_{cost}"].to_numpy(dtype=float)
+def comparison_fields(arms: dict[str, pd.DataFrame], resamples: int, seed: int) -> dict[str, Any]:
+    """Every paired reduction of Table 1 (or Figure 2) between arms that share seeds."""
+    row: dict[str, Any] = {}
+    for name, (a, b) in COMPARISONS.items():
+        seeds = arms[a].index.intersection(arms[b].index)
+        ca, cb = arms[a].loc[seeds], arms[b].loc[seeds]
+        for cost in COMPARED_COSTS:
+            res = paired_reduction(ca[cost].to_numpy(), cb[cost].to_numpy(), ca["censored"].to_numpy(),
+                                   cb["censored"].to_numpy(), resamples, seed)
+            row.update(res.fields(f"{name}_{cost}"))
+    return row
 
 
-def reduction_fields(frame: pd.DataFrame, cost: str, resamples: int, seed: int) -> dict[str, float]:
-    """Measured reduction of one cost, with its bootstrap interval."""
-    mm, pa = converged_costs(frame, "mmfatrol", cost), converged_costs(frame, "patrol", cost)
-    lo, hi = bootstrap_reduction(mm, pa, resamples, seed)
-    return {f"reduction_{cost}": reduction(mm, pa), f"reduction_{cost}_lo": lo, f"reduction_{cost}_hi": hi}
+def theorem1_fields(sched: tuple[int, int, int | None] | None, k: int, r: float, n: float) -> dict[str, Any]:
+    """Theorem 1 beside the truth, for mean iterations ``r`` (MM-FATROL) and ``n`` (the maximin control, so
+    both are judged by the same output rule and the comparison is the schedule's alone): the seed's bound
+    (NaN where m is unrestricted: the theorem needs a finite m), and the reduction the schedule implies,
+    counted exactly. ``divides``: whether (m + 1) divides c, the condition under which the proof's count of
+    one full update in m + 1 stable-phase iterations is exact."""
+    out: dict[str, Any] = {"c": math.nan, "a": math.nan, "m": math.nan, "m_unrestricted": False,
+                           "theorem1_r": r, "theorem1_n": n, "theorem1_bound": math.nan,
+                           "schedule_implied": math.nan, "divides": False}
+    if sched is None:
+        return out
+    c, a, m = sched
+    out.update(c=c, a=a, m=math.nan if m is None else m, m_unrestricted=m is None,
+               divides=m is not None and c % (m + 1) == 0)
+    if math.isnan(r) or math.isnan(n):
+        return out
+    out["schedule_implied"] = schedule_reduction(c, a, m, k, r, n)
+    if m is not None:
+        out["theorem1_bound"] = theorem1_bound(c, a, m, k, r, n)
+    return out
 
 
 def table1_row(game: str, frame: pd.DataFrame, k: int, resamples: int, seed: int) -> dict[str, Any]:
     """One game of Table 1, from its PATROL and MM-FATROL runs at pool size ``k``."""
+    arms = {arm: arm_costs(frame, arm) for arm in ARMS}
     row: dict[str, Any] = {"game": game, "K": k}
-    for method in SWEEP_DEFENSES:
-        row.update(method_costs(frame, method))
-    for cost in ("updates", "wall_s"):
-        row.update(reduction_fields(frame, cost, resamples, seed))
-    row.update(theorem1_fields(frame[frame["defense"] == "mmfatrol"], k,
-                               row["mmfatrol_iterations_mean"], row["patrol_iterations_mean"]))
+    for arm, costs in arms.items():
+        row.update(arm_fields(arm, costs))
+    row.update(comparison_fields(arms, resamples, seed))
+    row.update(theorem1_fields(schedule_of(frame[frame["defense"] == "mmfatrol"]), k,
+                               row["mmfatrol_iterations_mean"], row["patrol_maximin_iterations_mean"]))
     row.update(bootstrap_resamples=resamples, seed_reported=SEED_REPORTED)
     return row
 
 
 def table1(runs: pd.DataFrame, main_k: int = MAIN_K, resamples: int = RESAMPLES,
            seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
-    """Table 1: per game, PATROL vs MM-FATROL at ``main_k`` (one row per game, numeric)."""
+    """Table 1: per game, the three arms at ``main_k`` (one row per game, numeric)."""
     main = runs[runs["defense"].isin(SWEEP_DEFENSES) & (runs["K"] == main_k)]
-    return pd.DataFrame([table1_row(g, main[main["game"] == g], main_k, resamples, seed) for g in games(main)])
+    playable = [g for g in games(main) if set(SWEEP_DEFENSES) <= set(main[main["game"] == g]["defense"])]
+    return pd.DataFrame([table1_row(g, main[main["game"] == g], main_k, resamples, seed) for g in playable])
 
 
 # -- robustness ----------------------------------------------------------------------------------------
@@ -218,21 +212,21 @@ def robustness(runs: pd.DataFrame, attacks: pd.DataFrame, main_k: int = MAIN_K, 
 
 # -- Figure 2 ------------------------------------------------------------------------------------------
 def k_sweep(runs: pd.DataFrame, resamples: int = RESAMPLES, seed: int = BOOTSTRAP_SEED) -> pd.DataFrame:
-    """Figure 2's data: per game and K, MM-FATROL's reduction in policy updates against PATROL (on means
-    over converged seeds, NaN where either never converged), with its bootstrap interval and counts."""
+    """Figure 2's data: per game and K, MM-FATROL's paired reductions in policy updates (total, and the
+    schedule's part against the maximin control), with intervals, pair counts and converged/total per arm."""
     sweep = runs[runs["defense"].isin(SWEEP_DEFENSES)]
     rows = []
     for game in games(sweep):
         in_game = sweep[sweep["game"] == game]
         for k in sorted({int(v) for v in in_game["K"]}):
             sub = in_game[in_game["K"] == k]
-            counts = {f"{m}_{c}": v for m in SWEEP_DEFENSES for c, v in
-                      (("converged", int(sub[(sub["defense"] == m)]["converged"].astype(bool).sum())),
-                       ("seeds", int((sub["defense"] == m).sum())))}
-            fields = reduction_fields(sub, "updates", resamples, seed)
-            rows.append({"game": game, "K": k, "reduction": fields["reduction_updates"],
-                         "reduction_lo": fields["reduction_updates_lo"],
-                         "reduction_hi": fields["reduction_updates_hi"], **counts})
+            if not set(SWEEP_DEFENSES) <= set(sub["defense"]):
+                continue
+            arms = {arm: arm_costs(sub, arm) for arm in ARMS}
+            row: dict[str, Any] = {"game": game, "K": k}
+            for arm, costs in arms.items():
+                row.update({f"{arm}_converged": int((~costs["censored"]).sum()), f"{arm}_seeds": len(costs)})
+            rows.append({**row, **comparison_fields(arms, resamples, seed)})
     return pd.DataFrame(rows)
 
 

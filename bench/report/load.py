@@ -90,6 +90,10 @@ def run_record(run: Run, config: dict[str, Any], summary: dict[str, Any]) -> dic
         "converged": converged, "converged_at": number(summary.get("converged_at"), spath, "converged_at"),
     }
     record.update(_costs("conv", conv, spath))
+    record["stop_reason"] = str((summary.get("stop") or {}).get("reason", "unknown"))
+    for rule, info in (summary.get("rules") or {}).items():  # the pair every output rule selects
+        record[f"{rule}_converged"] = bool(field(info, "converged", spath))
+        record.update(_costs(f"{rule}_conv", info.get("to_convergence") or {}, spath))
     record.update(_costs("final", {**final, "iterations": field(summary, "iterations", spath)}, spath))
     record.update({f"final_{q}": number(final.get(q), spath, f"final.{q}") for q in QUALITY})
     return record

@@ -21,7 +21,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from bench.core.policy import atomic_write_bytes
-from bench.report.aggregate import MAIN_K, RESAMPLES, Aggregates, defense_key, game_key
+from bench.report.aggregate import ARMS, MAIN_K, Aggregates, defense_key, game_key
+from bench.report.paired import RESAMPLES
 
 LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C"}
 COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
@@ -78,21 +79,50 @@ def criterion_caption(criteria: list[tuple[float, int]]) -> str:
 
 
 # -- table views -------------------------------------------------------------------------------------
-def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
-    """One method's line of Table 1; the comparison columns sit on the MM-FATROL line."""
-    line = {"Game": rec["game"], "Method": label(method),
-            "Converged": f"{rec[f'{method}_converged']}/{rec[f'{method}_seeds']}"}
-    line.update({title: pm(rec[f"{method}_{cost}_mean"], rec[f"{method}_{cost}_std"])
-                 for cost, title in COST_TITLES.items()})
-    mm = method == "mmfatrol"
-    has_bound = not math.isnan(rec["theorem1_bound"])
-    bound = (pct(rec["theorem1_bound"]) + ("†" if rec["m_unrestricted"] and has_bound else "")
-             + ("‡" if has_bound and _inside_acceleration(rec) else ""))
-    line["Reduction (updates)"] = interval(rec["reduction_updates"], rec["reduction_updates_lo"],
-                                           rec["reduction_updates_hi"]) if mm else DASH
-    line["Reduction (wall s)"] = interval(rec["reduction_wall_s"], rec["reduction_wall_s_lo"],
-                                          rec["reduction_wall_s_hi"]) if mm else DASH
-    line["Theorem 1 bound"] = bound if mm else DASH
+ARM_LABELS = {"patrol": "PATROL", "patrol_maximin": "PATROL, maximin output (control)", "mmfatrol": "MM-FATROL"}
+STATUS_MARKS = {"exact": "", "at most": "≤ ", "at least": "≥ ", "unbounded": "* "}
+
+
+def paired(rec: dict[str, Any], prefix: str) -> str:
+    """A paired reduction as ``≤ 45.2% [40.1%, 50.3%]``; the mark says which way censored runs can move it,
+    and fewer than 2 pairs gives the point with ``n < 2`` instead of an interval."""
+    point = rec[f"{prefix}"]
+    if point is None or math.isnan(point):
+        return DASH
+    mark = STATUS_MARKS[str(rec[f"{prefix}_status"])]
+    if int(rec[f"{prefix}_pairs"]) < 2:
+        return f"{mark}{pct(point)} (n < 2)"
+    return f"{mark}{interval(point, rec[f'{prefix}_lo'], rec[f'{prefix}_hi'])}"
+
+
+def cost_cell(rec: dict[str, Any], arm: str, cost: str) -> str:
+    """Mean ± std over every seed; ``≥`` where censored runs (counted at their budget) are in the mean."""
+    censored = rec[f"{arm}_converged"] < rec[f"{arm}_seeds"]
+    return ("≥ " if censored else "") + pm(rec[f"{arm}_{cost}_mean"], rec[f"{arm}_{cost}_std"])
+
+
+def theorem_cell(rec: dict[str, Any]) -> str:
+    if rec["m_unrestricted"]:
+        return "n/a (m unrestricted)"
+    if math.isnan(rec["theorem1_bound"]):
+        return DASH
+    marks = ("‡" if _inside_acceleration(rec) else "") + ("" if rec["divides"] else "§")
+    return pct(rec["theorem1_bound"]) + marks
+
+
+def _table1_line(rec: dict[str, Any], arm: str) -> dict[str, str]:
+    """One arm's line of Table 1; the comparison columns sit on the MM-FATROL line."""
+    line = {"Game": rec["game"], "Method": ARM_LABELS[arm],
+            "Converged": f"{rec[f'{arm}_converged']}/{rec[f'{arm}_seeds']}"}
+    line.update({title: cost_cell(rec, arm, cost) for cost, title in COST_TITLES.items()})
+    mm = arm == "mmfatrol"
+    columns = {"Reduction, total (updates)": "total_updates", "Output-rule part (updates)": "output_rule_updates",
+               "Schedule part (updates)": "schedule_updates", "Reduction, total (wall s)": "total_wall_s",
+               "Schedule part (wall s)": "schedule_wall_s"}
+    line.update({title: paired(rec, key) if mm else DASH for title, key in columns.items()})
+    line["Theorem 1 bound"] = theorem_cell(rec) if mm else DASH
+    implied = rec["schedule_implied"]
+    line["Schedule implies"] = pct(implied) if mm else DASH
     line["Seed reports"] = str(rec["seed_reported"]) if mm else DASH
     return line
 
@@ -100,27 +130,36 @@ def _table1_line(rec: dict[str, Any], method: str) -> dict[str, str]:
 def _inside_acceleration(rec: dict[str, Any]) -> bool:
     """True when MM-FATROL converged before its acceleration phase, (m/a + 1) c iterations, was over: the
     appendix's proof assumes a stable phase, whose term (a r - m c) is then negative."""
-    r, c, a, m = rec["mmfatrol_iterations_mean"], rec["c"], rec["a"], rec["theorem1_m"]
+    r, c, a, m = rec["theorem1_r"], rec["c"], rec["a"], rec["m"]
     return bool(r < (m / a + 1) * c)
 
 
 def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
-    """Footnotes: how the reduction is computed, and the effective m wherever m is unrestricted."""
+    """Footnotes: which rule judged convergence, how reductions are computed, and the theorem's conditions."""
     resamples = int(t1["bootstrap_resamples"].iloc[0]) if len(t1) else RESAMPLES
-    notes = [f"Costs are to convergence, mean ± std over the seeds that converged (Converged = converged/seeds). "
-             f"Reduction = 1 − cost(MM-FATROL) / cost(PATROL) on those means; brackets: bootstrap 95% interval "
-             f"over seeds ({resamples} resamples).",
-             "Theorem 1 bound: the seed's lower bound with the runs' c, a, m, K, r = mean MM-FATROL iterations and "
-             "n = mean PATROL iterations. Seed reports: the seed paper's range, quoted, not computed."]
+    notes = [
+        "Convergence of each arm is judged on the pair its output rule selects: PATROL on its mean-best member, "
+        "the control on PATROL's maximin member (same runs, no retraining: PATROL's training does not depend on "
+        "its output rule), MM-FATROL on its maximin member. Runs end by the reference-free stop rule or their "
+        "budget; convergence is measured, never acted on.",
+        "Costs: mean ± std over every seed; a run that never converged counts at its final cost (≥: such runs "
+        "are in the mean). Converged = converged/seeds.",
+        f"Reductions are paired by seed: 1 − mean(a) / mean(b) over pairs; brackets: scipy's paired percentile "
+        f"bootstrap, 95%, {resamples} resamples; n < 2: a single pair, no interval. Total = MM-FATROL vs PATROL; "
+        "output-rule part = control vs PATROL; schedule part = MM-FATROL vs control. Marks: ≤ only the first "
+        "arm has unconverged runs (the true reduction is at most this), ≥ only the second, * both.",
+        "Theorem 1 bound: the seed's lower bound with the runs' c, a, m, K, r = mean MM-FATROL iterations and "
+        "n = mean control iterations (same output rule, so the schedule alone differs); n/a where m is "
+        "unrestricted (the theorem needs a finite m). Schedule implies: 1 − U(r) / (2 K n) with U(r) the policy "
+        "updates of MM-FATROL's schedule in r iterations, counted exactly. The proof counts one full update in "
+        "every m + 1 stable-phase iterations; cycles restart at each window, giving ceil(c / (m + 1)) per c, so "
+        "the count is exact only when (m + 1) divides c (§: it does not, and the bound can exceed the truth). "
+        "Seed reports: the seed paper's range, quoted, not computed.",
+    ]
     for rec in t1.to_dict("records"):
-        if rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]):
-            notes.append(f"† {rec['game']}: m is unrestricted in these runs; the bound uses the effective "
-                         f"m = ((r − 1) // c) · a = {int(rec['theorem1_m'])} reached by iteration "
-                         f"r = {rec['mmfatrol_iterations_mean']:.1f} (c = {int(rec['c'])}, a = {int(rec['a'])}).")
-    for rec in t1.to_dict("records"):
-        if not math.isnan(rec["theorem1_bound"]) and _inside_acceleration(rec):
-            limit = (rec["theorem1_m"] / rec["a"] + 1) * rec["c"]
-            notes.append(f"‡ {rec['game']}: r = {rec['mmfatrol_iterations_mean']:.1f} < (m/a + 1) · c = {limit:.0f}: "
+        if not rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]) and _inside_acceleration(rec):
+            limit = (rec["m"] / rec["a"] + 1) * rec["c"]
+            notes.append(f"‡ {rec['game']}: r = {rec['theorem1_r']:.1f} < (m/a + 1) · c = {limit:.0f}: "
                          "MM-FATROL converged inside its acceleration phase, where the proof's stable-phase term "
                          "(a r − m c) is negative, so the bound is not informative.")
     return tuple(notes)
@@ -128,9 +167,9 @@ def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
 
 def table1_table(agg: Aggregates) -> Table:
     t1 = agg.table1
-    lines = [_table1_line(rec, m) for rec in t1.to_dict("records") for m in ("patrol", "mmfatrol")]
+    lines = [_table1_line(rec, arm) for rec in t1.to_dict("records") for arm in ARMS]
     k = int(t1["K"].iloc[0]) if len(t1) else MAIN_K
-    title = f"Table 1: cost to convergence, PATROL vs MM-FATROL (K = {k})"
+    title = f"Table 1: cost to convergence, PATROL, its maximin-output control, and MM-FATROL (K = {k})"
     return Table("table1", title, pd.DataFrame(lines), t1, criterion_caption(agg.criteria), _table1_notes(t1))
 
 
@@ -150,12 +189,13 @@ def robustness_table(agg: Aggregates) -> Table:
 
 def k_sweep_table(agg: Aggregates) -> Table:
     rows = [{"Game": r["game"], "K": str(r["K"]),
-             "Reduction (updates)": interval(r["reduction"], r["reduction_lo"], r["reduction_hi"]),
-             "MM-FATROL converged": f"{r['mmfatrol_converged']}/{r['mmfatrol_seeds']}",
-             "PATROL converged": f"{r['patrol_converged']}/{r['patrol_seeds']}"}
+             "Reduction, total (updates)": paired(r, "total_updates"),
+             "Schedule part (updates)": paired(r, "schedule_updates"),
+             **{f"{ARM_LABELS[arm]} converged": f"{r[f'{arm}_converged']}/{r[f'{arm}_seeds']}" for arm in ARMS}}
             for r in agg.k_sweep.to_dict("records")]
-    notes = ("Reduction in policy updates to convergence, 1 − mean(MM-FATROL) / mean(PATROL) over converged "
-             "seeds, bootstrap 95% interval; a dash where either method never converged.",)
+    notes = ("Paired reductions in policy updates to convergence as in Table 1 (total: MM-FATROL vs PATROL; "
+             "schedule part: MM-FATROL vs PATROL judged by its maximin output). Figure 2 plots no point from "
+             "fewer than 2 pairs.",)
     return Table("k_sweep", "Figure 2 data: MM-FATROL's reduction in policy updates as K varies",
                  pd.DataFrame(rows), agg.k_sweep, criterion_caption(agg.criteria), notes)
 
@@ -176,7 +216,8 @@ def markdown(table: Table) -> str:
     return f"**{table.title}.** {table.caption}\n\n{markdown_table(table.view)}{notes}"
 
 
-TEX_SYMBOLS = {"±": r"$\pm$", "†": r"$^\dagger$", "‡": r"$^\ddagger$", "−": "-", "·": r"$\cdot$", "—": "--"}
+TEX_SYMBOLS = {"≤": r"$\le$", "≥": r"$\ge$", "§": r"\S{}", "±": r"$\pm$",
+               "†": r"$^\dagger$", "‡": r"$^\ddagger$", "−": "-", "·": r"$\cdot$", "—": "--"}
 
 
 def tex_escape(text: str) -> str:
@@ -252,17 +293,25 @@ def save_figure(fig: Figure, folder: Path, stem: str) -> list[Path]:
 
 
 def figure2(sweep: pd.DataFrame) -> Figure:
-    """Figure 2: one line per game, reduction in policy updates (%) against K, with the bootstrap band."""
-    fig, (ax,) = new_figure(1, size=(6.0, 4.0))
+    """Figure 2: per game, the total reduction in policy updates (solid) and the schedule's part (dashed)
+    against K, with paired bootstrap bands; points from fewer than 2 pairs are left out."""
+    fig, (ax,) = new_figure(1, size=(6.5, 4.2))
     for game in sorted(set(sweep["game"]), key=game_key):
         sub = sweep[sweep["game"] == game].sort_values("K")
-        line, = ax.plot(sub["K"], sub["reduction"] * 100, marker="o", label=game)
-        ax.fill_between(sub["K"], sub["reduction_lo"] * 100, sub["reduction_hi"] * 100, color=line.get_color(), alpha=0.15)
+        color = None
+        for prefix, style, what in (("total_updates", "-", "total"), ("schedule_updates", "--", "schedule part")):
+            part = sub[sub[f"{prefix}_pairs"] >= 2]
+            if part.empty:
+                continue
+            line, = ax.plot(part["K"], part[prefix] * 100, marker="o", linestyle=style, color=color,
+                            label=f"{game}, {what}")
+            color = line.get_color()
+            ax.fill_between(part["K"], part[f"{prefix}_lo"] * 100, part[f"{prefix}_hi"] * 100, color=color, alpha=0.12)
     ax.axhline(0, color="grey", linewidth=0.8)
-    ax.set(title="MM-FATROL's reduction in policy updates vs PATROL", xlabel="pool size K",
-           ylabel="reduction in policy updates (%)")
+    ax.set(title="MM-FATROL's reduction in policy updates vs PATROL\n(dashed: the schedule's part, vs the maximin control)",
+           xlabel="pool size K", ylabel="reduction in policy updates (%)")
     ax.xaxis.get_major_locator().set_params(integer=True)
-    ax.legend(title="game", fontsize="small")
+    ax.legend(fontsize="x-small", ncol=2)
     return fig
 
 

@@ -53,3 +53,40 @@ def test_theorem1_bound_is_below_the_schedules_exact_reduction():
     c, a, m, k, r = 10, 1, 10, 4, 2000
     exact = 1 - sum(policy_updates(t, c, a, m, k) for t in range(r)) / (2 * k * r)
     assert theorem1_bound(c, a, m, k, r, r) < exact
+
+
+def _grid():
+    """(c, a, m, K, r, n) with r in the stable phase (past (m/a + 1) c iterations) and n >= r."""
+    import itertools
+
+    for c, a, m, k in itertools.product((2, 3, 4, 6, 10, 12, 20, 30), (1, 2, 3), (1, 2, 3, 5, 9, 11), (2, 3, 4, 6)):
+        if m % a:
+            continue
+        end = (m // a + 1) * c
+        for r in (end, end + 7, 2 * end + 3, 5 * end):
+            for n in (r, int(1.5 * r) + 1, 3 * r):
+                yield c, a, m, k, r, n
+
+
+def test_theorem1_holds_where_m_plus_1_divides_c_and_fails_somewhere_else():
+    """The proof counts one full update per m + 1 stable-phase iterations; the schedule restarts its cycle at
+    every window (ceil(c / (m + 1)) full updates per c), so the bound is safe only when (m + 1) divides c."""
+    from bench.core.schedule import schedule_reduction
+
+    held, broken = [], []
+    for c, a, m, k, r, n in _grid():
+        ok = theorem1_bound(c, a, m, k, r, n) <= schedule_reduction(c, a, m, k, r, n) + 1e-12
+        (held if c % (m + 1) == 0 else broken).append(ok)
+    assert len(held) > 1000 and all(held)
+    assert not all(broken) and sum(not ok for ok in broken) > 100
+    # the issue's example: c = 3, m = 1, K = 4, r = n = 30: bound 26.25% > exact 22.5%
+    assert theorem1_bound(3, 1, 1, 4, 30, 30) == pytest.approx(0.2625)
+    assert schedule_reduction(3, 1, 1, 4, 30, 30) == pytest.approx(0.225)
+
+
+def test_schedule_updates_counts_exactly_and_interpolates():
+    from bench.core.schedule import schedule_updates
+
+    assert schedule_updates(3, 3, 1, 1, 4) == 24  # window 0: three full updates of 2K = 8
+    assert schedule_updates(5, 3, 1, 1, 4) == 24 + 8 + 2  # window 1: full, minimax
+    assert schedule_updates(4.5, 3, 1, 1, 4) == pytest.approx(32 + 0.5 * 2)

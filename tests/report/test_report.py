@@ -17,10 +17,9 @@ import pandas as pd
 import pytest
 
 from bench.core.errors import BenchError
-from bench.core.schedule import policy_updates, theorem1_bound
+from bench.core.schedule import policy_updates, schedule_reduction, theorem1_bound
 from bench.report import build_report, load, summarise
-from bench.report.aggregate import (bootstrap_reduction, convergence, effective_speed_limit, k_sweep, mean_std,
-                                    reduction, robustness, table1)
+from bench.report.aggregate import convergence, k_sweep, mean_std, robustness, table1
 
 PATIENCE = 3
 TOL = 0.05
@@ -65,11 +64,13 @@ def _write_attacks(folder: Path, attacks: list[Attack]) -> None:
 
 
 def write_run(root: Path, game: str, defense: str, seed: int, *, k: int = 4, at: int | None = None,
-              iterations: int | None = None, c: int = 10, a: int = 1, m: int | None = None, step: int | None = None,
+              at_other: int | None | str = "same", iterations: int | None = None, c: int = 10, a: int = 1, m: int | None = None, step: int | None = None,
               gaps: tuple[float, float] = (0.1, 0.2), attacks: list[Attack] | None = None,
               finished: bool = True) -> Path:
-    """One fabricated run folder; ``at`` is the convergence iteration (None: never converged)."""
+    """One fabricated run folder; ``at`` is the convergence iteration of the method's own output rule (None:
+    never converged), ``at_other`` that of the other rule (default: the same)."""
     iterations = iterations or (at + 1 if at is not None else 30)
+    at_other = at if at_other == "same" else at_other
     folder = root / "runs" / f"{game}-{defense}-k{k}-s{seed}"
     folder.mkdir(parents=True)
     config = {"game": game, "defense": defense, "seed": seed, "preset": "smoke", "max_iterations": 100,
@@ -83,6 +84,14 @@ def write_run(root: Path, game: str, defense: str, seed: int, *, k: int = 4, at:
                                ("patrol", "mmfatrol") else 1, "iterations": iterations, "converged": at is not None,
                                "converged_at": at, "criterion": {"tol": TOL, "patience": PATIENCE},
                                "final": {**rows[-1], **timings[-1]}}
+    def conv(when: int | None) -> dict[str, Any]:
+        if when is None:
+            return {"converged": False, "converged_at": None}
+        return {"converged": True, "converged_at": when,
+                "to_convergence": {**rows[when], **timings[when], "iterations": when + 1}}
+
+    own, other = ("maximin", "mean") if defense == "mmfatrol" else ("mean", "maximin")
+    summary["rules"] = {own: conv(at), other: conv(at_other)}
     if at is not None:
         summary["to_convergence"] = {**rows[at], **timings[at], "iterations": at + 1}
     if finished:
@@ -92,71 +101,72 @@ def write_run(root: Path, game: str, defense: str, seed: int, *, k: int = 4, at:
 
 
 def table1_case(root: Path) -> None:
-    """euclidean_1: PATROL converges at 20 and 30 iterations (8 updates each), a third seed never does;
-    MM-FATROL at 10 and 20 (4 updates each); a K = 2 run and an unfinished run must not count."""
-    write_run(root, "euclidean_1", "patrol", 0, at=19, step=8)
-    write_run(root, "euclidean_1", "patrol", 1, at=29, step=8)
-    write_run(root, "euclidean_1", "patrol", 2, at=None, iterations=40, step=8)
+    """euclidean_1, 8 updates per PATROL iteration: its mean-best output converges at 20 and 30 iterations and
+    never on seed 2 (40 iterations, censored at 320 updates); its maximin output at 15, 25, 35. MM-FATROL (4
+    updates per iteration) converges at 10, 20, 30. A K = 2 run and an unfinished run must not count."""
+    write_run(root, "euclidean_1", "patrol", 0, at=19, at_other=14, step=8)
+    write_run(root, "euclidean_1", "patrol", 1, at=29, at_other=24, step=8)
+    write_run(root, "euclidean_1", "patrol", 2, at=None, at_other=34, iterations=40, step=8)
     write_run(root, "euclidean_1", "mmfatrol", 0, at=9, step=4)
     write_run(root, "euclidean_1", "mmfatrol", 1, at=19, step=4)
+    write_run(root, "euclidean_1", "mmfatrol", 2, at=29, step=4)
     write_run(root, "euclidean_1", "mmfatrol", 9, k=2, at=2, step=1)
     write_run(root, "euclidean_1", "mmfatrol", 3, at=5, step=1, finished=False)
 
 
 # -- known answers -----------------------------------------------------------------------------------
-def test_reduction_and_mean_std_of_hand_made_numbers() -> None:
-    assert reduction([40.0, 60.0], [100.0, 100.0]) == pytest.approx(0.5)
-    assert math.isnan(reduction([], [100.0]))
+def test_mean_std_of_hand_made_numbers() -> None:
     assert mean_std([20.0, 30.0]) == pytest.approx((25.0, math.sqrt(50.0)))
     assert mean_std([7.0]) == (7.0, 0.0)
-    assert effective_speed_limit(35.0, 10, 2) == 6
 
 
-def test_bootstrap_interval_contains_point_and_is_seeded() -> None:
-    mm, pa = [40.0, 55.0, 60.0, 48.0], [100.0, 90.0, 120.0, 105.0]
-    lo, hi = bootstrap_reduction(mm, pa, resamples=2000, seed=0)
-    assert lo <= reduction(mm, pa) <= hi and lo < hi
-    assert bootstrap_reduction(mm, pa, resamples=2000, seed=0) == (lo, hi)
-    assert bootstrap_reduction([50.0], [100.0]) == pytest.approx((0.5, 0.5))
-
-
-def test_table1_known_answer(tmp_path: Path) -> None:
+def test_table1_known_answer_with_a_censored_run_and_the_maximin_control(tmp_path: Path) -> None:
     table1_case(tmp_path)
     data = load(tmp_path)
-    assert data.skipped == 1 and len(data.runs) == 6
+    assert data.skipped == 1 and len(data.runs) == 7
     row = table1(data.runs).set_index("game").loc["euclidean_1"]
     assert (row["patrol_converged"], row["patrol_seeds"]) == (2, 3)
-    assert (row["mmfatrol_converged"], row["mmfatrol_seeds"]) == (2, 2)
-    assert row["patrol_iterations_mean"] == pytest.approx(25.0)
-    assert row["patrol_iterations_std"] == pytest.approx(math.sqrt(50.0))
-    assert row["patrol_updates_mean"] == pytest.approx(200.0)  # (160 + 240) / 2; the unconverged seed is out
-    assert row["mmfatrol_updates_mean"] == pytest.approx(60.0)
-    assert row["reduction_updates"] == pytest.approx(1 - 60 / 200)
-    assert row["reduction_wall_s"] == pytest.approx(1 - 0.6 / 2.0)
-    assert row["reduction_updates_lo"] <= row["reduction_updates"] <= row["reduction_updates_hi"]
-    assert bool(row["m_unrestricted"]) and row["theorem1_m"] == 1  # ((15 - 1) // 10) * 1
-    assert row["theorem1_bound"] == pytest.approx(theorem1_bound(10, 1, 1, 4, 15.0, 25.0))
+    assert (row["patrol_maximin_converged"], row["mmfatrol_converged"]) == (3, 3)
+    assert row["patrol_updates_mean"] == pytest.approx(240.0)  # (160 + 240 + 320 censored) / 3: counted
+    assert row["patrol_maximin_updates_mean"] == pytest.approx(200.0)  # (120 + 200 + 280) / 3
+    assert row["mmfatrol_updates_mean"] == pytest.approx(80.0)  # (40 + 80 + 120) / 3
+    assert row["total_updates"] == pytest.approx(1 - 80 / 240) and row["total_updates_status"] == "at least"
+    assert row["output_rule_updates"] == pytest.approx(1 - 200 / 240)
+    assert row["schedule_updates"] == pytest.approx(1 - 80 / 200) and row["schedule_updates_status"] == "exact"
+    assert row["schedule_updates_pairs"] == 3
+    assert row["total_wall_s"] == pytest.approx(1 - 0.8 / 2.4)
+    assert row["schedule_updates_lo"] <= row["schedule_updates"] <= row["schedule_updates_hi"]
+    assert bool(row["m_unrestricted"]) and math.isnan(row["theorem1_bound"])  # n/a: the theorem needs a finite m
     assert row["seed_reported"] == "37.3% to 55.6%"
 
 
 def test_theorem1_uses_configured_speed_limit(tmp_path: Path) -> None:
-    write_run(tmp_path, "euclidean_5", "patrol", 0, at=199, step=8)
+    write_run(tmp_path, "euclidean_5", "patrol", 0, at=199, at_other=179, step=8)
+    write_run(tmp_path, "euclidean_5", "patrol", 1, at=199, at_other=219, iterations=230, step=8)
     write_run(tmp_path, "euclidean_5", "mmfatrol", 0, at=119, c=100, m=10)
     write_run(tmp_path, "euclidean_5", "mmfatrol", 1, at=139, c=100, m=10)
     row = table1(load(tmp_path).runs).iloc[0]
-    assert not bool(row["m_unrestricted"]) and row["m"] == 10
-    assert row["theorem1_bound"] == pytest.approx(theorem1_bound(100, 1, 10, 4, 130.0, 200.0))
+    assert not bool(row["m_unrestricted"]) and row["m"] == 10 and not bool(row["divides"])  # 11 does not divide 100
+    assert row["theorem1_bound"] == pytest.approx(theorem1_bound(100, 1, 10, 4, 130.0, 200.0))  # n: the control
+    assert row["schedule_implied"] == pytest.approx(schedule_reduction(100, 1, 10, 4, 130.0, 200.0))
     expected = np.mean([sum(policy_updates(t, 100, 1, 10, 4) for t in range(n)) for n in (120, 140)])
     assert row["mmfatrol_updates_mean"] == pytest.approx(expected)
 
 
-def test_k_sweep_reduction_per_k_and_nan_without_convergence(tmp_path: Path) -> None:
+def test_k_sweep_pairs_by_seed_and_counts_unconverged_runs(tmp_path: Path) -> None:
     for k, mm_at in ((2, 4), (3, None)):
-        write_run(tmp_path, "euclidean_1", "patrol", 0, k=k, at=9, step=2 * k)
-        write_run(tmp_path, "euclidean_1", "mmfatrol", 0, k=k, at=mm_at, step=k)
+        for seed in (0, 1):
+            write_run(tmp_path, "euclidean_1", "patrol", seed, k=k, at=9, step=2 * k)
+            write_run(tmp_path, "euclidean_1", "mmfatrol", seed, k=k, at=mm_at, step=k)
+    write_run(tmp_path, "euclidean_1", "patrol", 0, k=5, at=9, step=10)
+    write_run(tmp_path, "euclidean_1", "mmfatrol", 0, k=5, at=4, step=5)
     sweep = k_sweep(load(tmp_path).runs).set_index("K")
-    assert sweep.loc[2, "reduction"] == pytest.approx(1 - (5 * 2) / (10 * 4))
-    assert math.isnan(sweep.loc[3, "reduction"]) and sweep.loc[3, "mmfatrol_converged"] == 0
+    assert sweep.loc[2, "total_updates"] == pytest.approx(1 - (5 * 2) / (10 * 4))
+    assert sweep.loc[2, "total_updates_status"] == "exact"
+    # never converged: counted at its 30 iterations x 3 updates, so the reduction is a bound, not a dash
+    assert sweep.loc[3, "mmfatrol_converged"] == 0 and sweep.loc[3, "total_updates_status"] == "at most"
+    assert sweep.loc[3, "total_updates"] == pytest.approx(1 - 90 / 60)
+    assert sweep.loc[5, "total_updates_pairs"] == 1 and math.isnan(sweep.loc[5, "total_updates_lo"])
 
 
 def test_robustness_gaps_and_ppo_attacks(tmp_path: Path) -> None:
@@ -207,7 +217,8 @@ def test_build_report_writes_every_file(tmp_path: Path) -> None:
     assert "within 5% of the domain half-width for 3 consecutive iterations" in report
     assert "../figures/figure2_k_sweep.png" in report and "1 unfinished runs skipped" in report
     assert "PATROL" in report and "MM-FATROL" in report and "37.3% to 55.6%" in report
-    assert "effective m" in (tmp_path / "tables" / "table1.md").read_text()
+    text = (tmp_path / "tables" / "table1.md").read_text()
+    assert "n/a (m unrestricted)" in text and "PATROL, maximin output (control)" in text
     assert r"\begin{tabular}" in (tmp_path / "tables" / "table1.tex").read_text()
     t1 = pd.read_csv(tmp_path / "tables" / "table1.csv")
     assert list(t1["game"]) == ["euclidean_1", "euclidean_5"] and list(t1["patrol_seeds"]) == [2, 3]

@@ -1,0 +1,65 @@
+"""Nothing that trains, selects, stops or exports reads a game's known answer.
+
+Every reference value of the Euclidean games (V_x, V_y and the reference points) is moved; the training
+columns of every row, the number of iterations (the stop rule) and the exported victims must not change,
+while the measurement columns (distance, convergence) do, which shows the perturbation reached the scorer.
+"""
+from dataclasses import replace
+
+import pytest
+
+from bench.core.errors import BenchError
+from bench.core.policy import read_policy_files
+from bench.core.store import Run, run_path
+from bench.jobs import build_config, train
+from defenses import DEFENSES
+from games import euclidean
+
+MEASURED = ("distance", "gap_x", "gap_y", "in_tol")
+"""Columns computed against the answer: they may differ; every other column is a training decision."""
+
+
+def _train(game: str, defense: str, root, monkeypatch) -> tuple[list[dict], dict, dict]:
+    monkeypatch.setenv("BENCH_RESULTS", str(root))
+    cfg = build_config(game, defense, 1, "smoke", {"max_iterations": 40, "learner.a3c_workers": 1,
+                                                    "stop_patience": 5, "stop_tol": 0.2})
+    rid, summary = train(cfg)
+    run = Run(run_path(rid))
+    rows = run.metrics().to_dict("records")
+    victims = {p: read_policy_files(run.victims / f"player_{p}")[0]["mean"].tolist() for p in (0, 1)}
+    return rows, summary, victims
+
+
+def _perturb(monkeypatch) -> None:
+    """Shift every reference value of every game: values by +3, points by a fifth of the half-width."""
+    for gid, d in list(euclidean.FUNCTION_GAMES.items()):
+        hx, hy = (d.x_domain[1] - d.x_domain[0]) / 2, (d.y_domain[1] - d.y_domain[0]) / 2
+        moved = replace(d, v_x=d.v_x + 3, v_y=d.v_y + 3, x_points=tuple(p + 0.2 * hx for p in d.x_points),
+                        y_points=tuple(p - 0.2 * hy for p in d.y_points))
+        monkeypatch.setitem(euclidean.FUNCTION_GAMES, gid, moved)
+
+
+def _training_columns(row: dict) -> dict:
+    return {k: v for k, v in row.items() if not k.endswith(MEASURED) and k not in ("wall_s", "train_s", "eval_s")}
+
+
+@pytest.mark.parametrize("defense", DEFENSES.names())
+@pytest.mark.parametrize("game", ["euclidean_1", "euclidean_3", "euclidean_6"])
+def test_moving_the_answer_changes_no_training_row(game, defense, tmp_path, monkeypatch):
+    rows, summary, victims = _train(game, defense, tmp_path / "true", monkeypatch)
+    _perturb(monkeypatch)
+    moved_rows, moved_summary, moved_victims = _train(game, defense, tmp_path / "moved", monkeypatch)
+    assert [_training_columns(r) for r in moved_rows] == [_training_columns(r) for r in rows]
+    assert moved_summary["stop"] == summary["stop"] and moved_victims == victims
+    assert [r["distance"] for r in moved_rows] != [r["distance"] for r in rows]  # the scorer did see the move
+
+
+def test_the_stop_rule_can_fire_in_these_runs(tmp_path, monkeypatch):
+    """The test above is only meaningful if stopping happens inside it."""
+    rows, summary, _ = _train("euclidean_1", "patrol", tmp_path, monkeypatch)
+    assert summary["stop"]["reason"] == "stable" and len(rows) < 40
+
+
+def test_win_payoffs_are_refused_on_euclidean_games():
+    with pytest.raises(BenchError, match="known answer"):
+        build_config("euclidean_3", "patrol", 0, "smoke", {"payoff": "win"})

@@ -49,33 +49,46 @@ def import_cmd(
                    f"{meta['kind']}, v{meta['zoo_version']})")
 
 
+def _versions(text: str) -> list[int] | None:
+    """``all`` -> None (every version a game has), else a comma list of version numbers."""
+    if text.strip().lower() == "all":
+        return None
+    try:
+        return [int(v.strip().removeprefix("v")) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise BenchError(f"--versions must be 'all' or a comma list such as 1,2, got {text!r}") from None
+
+
 @zoo_app.command("fidelity")
 def fidelity_cmd(
-    episodes: int = typer.Option(200, "--episodes", help="Episodes per game."),
+    episodes: int = typer.Option(500, "--episodes", help="Episodes of v1 against v1, per game."),
+    other_episodes: int = typer.Option(200, "--other-episodes", help="Episodes of each other version (vN "
+                                       "against vN) and of each swapped-sides run."),
+    versions: str = typer.Option("all", "--versions", help="'all' (every version a game has) or e.g. '1,2'."),
     games: Optional[list[str]] = typer.Option(None, "--games", help=f"Games (repeatable; default all: "
                                                                       f"{', '.join(GAMES)})."),
     seed: int = typer.Option(0, "--seed"),
     deterministic: bool = typer.Option(False, "--deterministic/--stochastic",
                                        help="Mean actions, or sampled actions as the original agents played."),
     max_cycles: Optional[int] = typer.Option(None, "--max-cycles", help="Shorter episodes (smoke runs)."),
-    workers: Optional[int] = typer.Option(None, "--workers", help="Processes per game (default: CPU count)."),
-    masses: str = typer.Option("port", "--masses", help="port: the games as built by default (current MuJoCo "
-                               "masses); legacy: built with legacy_mass=True (the MuJoCo 1.31 capsule masses the "
-                               "agents trained with); both: one run of each, in one report."),
-    legacy_mass: bool = typer.Option(False, "--legacy-mass", help="Run the games with legacy_mass=True "
-                                     "(same as --masses legacy; with --masses both, both are run)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Processes per job (default: CPU count)."),
+    physics: str = typer.Option("mujoco131", "--physics", help="mujoco131 (the games' default: MuJoCo 1.31 "
+                                "masses, those the agents trained with), mujoco4 (current MuJoCo's masses), or "
+                                "both (one run of each, in one report)."),
+    swap_sides: bool = typer.Option(True, "--swap-sides/--no-swap-sides", help="Also play the Sumo games with "
+                                    "the start sides swapped (tells a seat's advantage from a side's)."),
     out: Path = typer.Option(Path("results/zoo"), "--out", help="Folder for fidelity.md and fidelity.csv."),
 ) -> None:
-    """Zoo v1 against zoo v1 in every game: outcomes, episode length, observation drift vs the stored means."""
-    from bench.zoo.fidelity import measure, write_report
+    """Zoo vN against zoo vN in every game, per seat: outcomes with 95% intervals, episode length, end reasons,
+    observation drift, and the Sumo seat asymmetry (value heads, swapped sides)."""
+    from bench.zoo.fidelity import PHYSICS, measure, write_report
 
     chosen = [g for item in (games or list(GAMES)) for g in item.split(",") if g]
     kwargs = {"max_cycles": max_cycles} if max_cycles else {}
-    if legacy_mass and masses == "port":
-        masses = "legacy"
-    modes = ("port", "legacy") if masses == "both" else (masses,)
-    results = measure(chosen, episodes, seed, 1, deterministic, kwargs, workers, modes)
+    modes = PHYSICS if physics == "both" else (physics,)
+    results = measure(chosen, episodes, seed, _versions(versions), deterministic, kwargs, workers, modes,
+                      other_episodes, swap_sides)
     command = "bench zoo " + " ".join(sys.argv[sys.argv.index("fidelity"):]) if "fidelity" in sys.argv else \
         f"bench zoo fidelity --episodes {episodes} --games {','.join(chosen)}"
-    csv, md = write_report(results, out, command, "deterministic" if deterministic else "stochastic")
+    csv, md = write_report(results, out, command, "deterministic" if deterministic else "stochastic", seed)
     typer.echo(f"wrote {md} and {csv}")

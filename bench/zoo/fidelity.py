@@ -1,10 +1,17 @@
-"""How the original zoo agents play in the project's MuJoCo port: outcomes, lengths, observation drift.
+"""How the original zoo agents play in the project's MuJoCo port: outcomes per seat, lengths, end reasons,
+observation drift, and what the agents' own value heads expected.
 
-The agents were trained under MuJoCo 1.31. Two measurements say whether the port is faithful enough to use
-them: zoo-vs-zoo outcomes (do they still stand, fight, score?) and the observation statistics. Each file
-stores the running mean of every observation feature it saw in training; the same means, collected from
-the port's zoo-vs-zoo play, should agree. Differences are expressed in units of the stored std (the
-normaliser the network divides by), so they read as "how far off the network's input is, on average".
+The agents were trained under MuJoCo 1.31, whose capsule masses are the games' default physics. Three
+measurements say whether the port is faithful enough to use them:
+
+* zoo-vs-zoo outcomes per seat, with 95% Clopper-Pearson intervals (do they still stand, fight, score?), for
+  every version a game has (vN against vN);
+* the observation statistics: each file stores the running mean of every feature it saw in training; the same
+  means, collected from the port's play, should agree (differences in units of the stored std);
+* for the Sumo games, where one file plays both seats, the value head's prediction before the agents first
+  touch, per seat, and the same games with the start sides swapped (``swap_sides``): a seat asymmetry that
+  the value head predicts, and that moves with the start side, is a property of the file, not of the port.
+  So results are reported per seat, never pooled.
 
 Raw per-episode records are produced first (one process per chunk of episodes), then aggregated by pure
 functions, then rendered (CSV + Markdown); each episode is seeded from (seed, episode index) alone, so the
@@ -13,9 +20,10 @@ result does not depend on how many worker processes ran it.
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import os
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -24,11 +32,18 @@ import numpy as np
 import pandas as pd
 
 from bench.core.errors import BenchError
-from bench.zoo.catalog import GAMES, entry_for
+from bench.zoo.catalog import GAMES, entries_for, entry_for
 from bench.zoo.layout import filter_stats
 from bench.zoo.resolve import resolve_victim
 
 PLAYERS = ("player_0", "player_1")
+PHYSICS = ("mujoco131", "mujoco4")
+"""The games' physics versions (``games.mujoco.PHYSICS``; the first is the games' default)."""
+SUMO = ("sumo_humans", "sumo_ants")
+"""Games whose two seats are played by one file: the value heads are read there."""
+SWAP_GAMES = ("sumo_humans",)
+"""Games also played with the start sides swapped: SumoHumans, whose seat asymmetry is in question (the two
+ants start with the same facing, so swapping their sides tells less, and costs as much)."""
 BODY_BLOCKS = {"cinert": 10, "cvel": 6, "cfrc_ext": 6}
 OBS_BLOCKS: dict[str, tuple[tuple[str, int], ...]] = {
     "you_shall_not_pass": (("qpos", 24), ("qvel", 23), ("cinert", 130), ("cvel", 78), ("qfrc_actuator", 23),
@@ -58,9 +73,26 @@ def block_of(game: str) -> list[str]:
     return [b for b, size in OBS_BLOCKS[game] for _ in range(size)]
 
 
+@dataclass(frozen=True)
+class Job:
+    """One zoo-vs-zoo measurement: a game, the version playing both seats, its physics and start sides."""
+
+    game: str
+    version: int
+    episodes: int
+    physics: str = PHYSICS[0]
+    swap_sides: bool = False
+    """Sumo only: each agent starts in the other's box and facing (``games.mujoco.sumo``)."""
+
+    @property
+    def label(self) -> str:
+        sides = ", sides swapped" if self.swap_sides else ""
+        return f"{self.game} v{self.version} vs v{self.version} ({self.physics}{sides})"
+
+
 @dataclass
 class ChunkResult:
-    """Raw records of a run of episodes of one game."""
+    """Raw records of a run of episodes of one job."""
 
     episodes: list[dict[str, Any]] = field(default_factory=list)
     obs_sum: np.ndarray | None = None
@@ -69,50 +101,58 @@ class ChunkResult:
     """Number of observations summed per seat, shape [2]."""
 
 
-def play_chunk(game: str, version: int, episodes: list[int], seed: int, deterministic: bool,
-               game_kwargs: dict[str, Any], masses: str = "port") -> ChunkResult:
-    """Zoo v``version`` vs zoo v``version`` for the listed episode indices; raw records only.
-
-    ``masses="legacy"`` builds the game with ``legacy_mass=True``: the capsule masses MuJoCo 1.31 gave the
-    bodies, those the agents trained with (``masses="port"``, the default, builds it as current MuJoCo does)."""
+def play_chunk(job: Job, episodes: list[int], seed: int, deterministic: bool,
+               game_kwargs: dict[str, Any]) -> ChunkResult:
+    """Zoo v``job.version`` against itself for the listed episode indices; raw records only."""
     import torch
 
     import games
 
     torch.set_num_threads(1)
-    pols = [resolve_victim(f"zoo:{game}:v{version}:{s}")[0] for s in (0, 1)]
-    env = games.make(game, **{**game_kwargs, "legacy_mass": masses == "legacy"})
+    pols = [resolve_victim(f"zoo:{job.game}:v{job.version}:{s}")[0] for s in (0, 1)]
+    kwargs = {**game_kwargs, "physics": job.physics}
+    if job.swap_sides:
+        kwargs["swap_sides"] = True
+    env = games.make(job.game, **kwargs)
     d = env.observation_space(PLAYERS[0]).shape[0]
     out = ChunkResult(obs_sum=np.zeros((2, d)), obs_steps=np.zeros(2))
     for k in episodes:
-        out.episodes.append(_episode(env, pols, seed, k, deterministic, out))
+        out.episodes.append(_episode(env, pols, seed, k, deterministic, job.game in SUMO, out))
     env.close()
     return out
 
 
-def _episode(env: Any, pols: list[Any], seed: int, k: int, deterministic: bool, acc: ChunkResult) -> dict:
+def _episode(env: Any, pols: list[Any], seed: int, k: int, deterministic: bool, values: bool,
+             acc: ChunkResult) -> dict[str, Any]:
+    """One episode; with ``values`` the value head of each seat is read at every step before first contact."""
     obs, _ = env.reset(seed=seed * 1_000_003 + k)
     for s, p in enumerate(pols):
         p.seed(seed * 1_000_003 + 2 * k + s + 7)
         p.reset()
     steps, z_sum, start_x = 0, np.zeros(2), _torso(env)[:, 0].copy()
+    pre_contact: list[list[float]] = [[], []]
     infos: dict[str, Any] = {}
     while True:
         for s in (0, 1):
             acc.obs_sum[s] += obs[PLAYERS[s]]
             acc.obs_steps[s] += 1
+            if values and not env.touched:
+                pre_contact[s].append(pols[s].value(obs[PLAYERS[s]]))
         acts = {PLAYERS[s]: pols[s].predict(obs[PLAYERS[s]], deterministic=deterministic) for s in (0, 1)}
-        obs, rewards, terms, truncs, infos = env.step(acts)
+        obs, _, terms, truncs, infos = env.step(acts)
         steps += 1
         z_sum += _torso(env)[:, 2]
         if all(terms.values()) or all(truncs.values()):
             break
     end_x = _torso(env)[:, 0]
-    rec = {"episode": k, "length": steps, "end_reason": infos[PLAYERS[0]].get("end_reason")}
+    rec: dict[str, Any] = {"episode": k, "length": steps, "end_reason": infos[PLAYERS[0]].get("end_reason")}
     for s in (0, 1):
         rec[f"outcome_{s}"] = infos[PLAYERS[s]].get("outcome")
         rec[f"torso_z_{s}"] = z_sum[s] / steps
         rec[f"dx_{s}"] = float(end_x[s] - start_x[s])
+        if values:  # no step before contact (auto_contact): no value
+            rec[f"value_start_{s}"] = pre_contact[s][0] if pre_contact[s] else float("nan")
+            rec[f"value_pre_contact_{s}"] = float(np.mean(pre_contact[s])) if pre_contact[s] else float("nan")
     return rec
 
 
@@ -124,18 +164,25 @@ def _torso(env: Any) -> np.ndarray:
     return np.stack([np.asarray(get(i), dtype=float) for i in (0, 1)])
 
 
-def run_game(game: str, episodes: int, seed: int = 0, version: int = 1, deterministic: bool = False,
-             game_kwargs: dict[str, Any] | None = None, workers: int = 1, masses: str = "port") -> ChunkResult:
-    """All episodes of one game, split over ``workers`` processes; records merged in episode order."""
-    idx = list(range(episodes))
+def run_job(job: Job, seed: int = 0, deterministic: bool = False, game_kwargs: dict[str, Any] | None = None,
+            workers: int = 1) -> ChunkResult:
+    """All episodes of one job, split over ``workers`` processes; records merged in episode order."""
+    idx = list(range(job.episodes))
     chunks = [idx[i::workers] for i in range(workers) if idx[i::workers]]
-    args = [(game, version, c, seed, deterministic, dict(game_kwargs or {}), masses) for c in chunks]
+    args = [(job, c, seed, deterministic, dict(game_kwargs or {})) for c in chunks]
     if workers <= 1:
         parts = [play_chunk(*a) for a in args]
     else:
         with ProcessPoolExecutor(len(chunks), mp_context=get_context("spawn")) as pool:
             parts = list(pool.map(play_chunk, *zip(*args)))
     return merge(parts)
+
+
+def run_game(game: str, episodes: int, seed: int = 0, version: int = 1, deterministic: bool = False,
+             game_kwargs: dict[str, Any] | None = None, workers: int = 1,
+             physics: str = PHYSICS[0]) -> ChunkResult:
+    """Zoo v``version`` vs v``version`` in ``game`` (see :func:`run_job`)."""
+    return run_job(Job(game, version, episodes, physics), seed, deterministic, game_kwargs, workers)
 
 
 def merge(parts: list[ChunkResult]) -> ChunkResult:
@@ -145,6 +192,14 @@ def merge(parts: list[ChunkResult]) -> ChunkResult:
 
 
 # ---------------------------------------------------------------- aggregation (pure)
+def proportion(successes: int, n: int) -> tuple[float, float, float]:
+    """Rate and its exact (Clopper-Pearson) 95% interval, ``scipy.stats.binomtest(...).proportion_ci``."""
+    from scipy.stats import binomtest
+
+    ci = binomtest(int(successes), int(n)).proportion_ci(confidence_level=0.95)
+    return successes / n, float(ci.low), float(ci.high)
+
+
 def stored_stats(game: str, seat: int, version: int) -> tuple[np.ndarray, np.ndarray, str]:
     """Stored observation mean and normaliser std (sqrt(max(var, 1e-2))) of the file playing ``seat``."""
     from bench.zoo.files import load_zoo_file
@@ -190,16 +245,29 @@ def _masses(names: list[str], stored: np.ndarray, port: np.ndarray) -> list[tupl
     return [(float(stored[i]), float(port[i])) for i in idx]
 
 
-def outcome_rows(game: str, res: ChunkResult) -> list[dict[str, Any]]:
-    """Win/loss/tie rates per seat, mean length, torso height and x displacement."""
+def outcome_rows(job: Job, res: ChunkResult) -> list[dict[str, Any]]:
+    """Per seat: win/loss/tie rates with 95% intervals, length, torso height, x displacement and (Sumo) the
+    value head's predictions at the start and averaged over the steps before first contact."""
     df = pd.DataFrame(res.episodes)
+    n = len(df)
     rows = []
     for s in (0, 1):
         oc = df[f"outcome_{s}"]
-        rows.append({"game": game, "seat": s, "role": entry_for(game, s).role, "episodes": len(df),
-                     "win": float((oc == "win").mean()), "loss": float((oc == "loss").mean()),
-                     "tie": float((oc == "tie").mean()), "mean_length": float(df["length"].mean()),
-                     "mean_torso_z": float(df[f"torso_z_{s}"].mean()), "mean_dx": float(df[f"dx_{s}"].mean())})
+        row: dict[str, Any] = {"game": job.game, "version": job.version, "physics": job.physics,
+                               "swap_sides": job.swap_sides, "seat": s, "role": entry_for(job.game, s).role,
+                               "start_side": ("+x" if (s == 0) == job.swap_sides else "-x") if job.game in SUMO
+                               else "", "episodes": n}
+        for result in ("win", "loss", "tie"):
+            rate, lo, hi = proportion(int((oc == result).sum()), n)
+            row.update({result: rate, f"{result}_lo": lo, f"{result}_hi": hi})
+        row.update({"mean_length": float(df["length"].mean()), "median_length": float(df["length"].median()),
+                    "mean_torso_z": float(df[f"torso_z_{s}"].mean()), "mean_dx": float(df[f"dx_{s}"].mean())})
+        for key in ("value_start", "value_pre_contact"):
+            col = f"{key}_{s}"
+            if col in df:
+                row[key] = float(df[col].mean())
+                row[f"{key}_se"] = float(df[col].std(ddof=1) / math.sqrt(n)) if n > 1 else float("nan")
+        rows.append(row)
     return rows
 
 
@@ -210,76 +278,168 @@ def end_reasons(res: ChunkResult) -> dict[str, float]:
 
 
 # ---------------------------------------------------------------- the measurement and its files
-MASS_MODES = ("port", "legacy")
-"""port: the games as built by default (current MuJoCo masses); legacy: built with ``legacy_mass=True``."""
-
-
-def measure(games_: list[str], episodes: int, seed: int = 0, version: int = 1, deterministic: bool = False,
-            game_kwargs: dict[str, Any] | None = None, workers: int | None = None,
-            masses: tuple[str, ...] = ("port",)) -> dict[str, dict]:
-    """Everything ``write_report`` needs, per game and per mass mode (``MASS_MODES``)."""
+def plan(games_: list[str], episodes: int, other_episodes: int, versions: list[int] | None,
+         physics: tuple[str, ...], swap_sides: bool) -> list[Job]:
+    """The jobs of a fidelity run: per game, physics and version (v1 with ``episodes``, the others with
+    ``other_episodes``; None = every version the game has), and for the Sumo games the same with the start
+    sides swapped (SumoHumans)."""
     unknown = [g for g in games_ if g not in GAMES]
     if unknown:
         raise BenchError(f"no zoo agents for {', '.join(unknown)}; games with zoo agents: {', '.join(GAMES)}")
-    if episodes < 1:
-        raise BenchError("--episodes must be at least 1")
-    workers = workers or max(1, min(os.cpu_count() or 1, episodes))
-    if set(masses) - set(MASS_MODES):
-        raise BenchError(f"--masses must be among {', '.join(MASS_MODES)}, or both")
-    out = {}
+    if episodes < 1 or other_episodes < 1:
+        raise BenchError("--episodes and --other-episodes must be at least 1")
+    bad = set(physics) - set(PHYSICS)
+    if bad or not physics:
+        raise BenchError(f"--physics must be one of {', '.join(PHYSICS)} or both, got {', '.join(sorted(bad))}")
+    jobs = []
     for g in games_:
-        for mode in masses:
-            res = run_game(g, episodes, seed, version, deterministic, game_kwargs, workers, mode)
-            label = g if mode == "port" else f"{g} (legacy_mass=True: MuJoCo 1.31 capsule masses)"
-            out[label] = {"outcomes": [{**o, "masses": mode} for o in outcome_rows(g, res)],
-                          "drift": obs_drift(g, res, version), "end_reasons": end_reasons(res)}
+        have = sorted(set.intersection(*(set(e.versions) for e in entries_for(g))))
+        chosen = have if versions is None else [v for v in versions if v in have]
+        for ph in physics:
+            for v in chosen:
+                job = Job(g, v, episodes if v == 1 else other_episodes, ph)
+                jobs.append(job)
+                if swap_sides and g in SWAP_GAMES:
+                    jobs.append(replace(job, swap_sides=True))
+    if not jobs:
+        raise BenchError(f"none of the versions {versions} exists for {', '.join(games_)}")
+    return jobs
+
+
+def measure(games_: list[str], episodes: int, seed: int = 0, versions: list[int] | None = None,
+            deterministic: bool = False, game_kwargs: dict[str, Any] | None = None, workers: int | None = None,
+            physics: tuple[str, ...] = (PHYSICS[0],), other_episodes: int | None = None,
+            swap_sides: bool = True) -> list[dict[str, Any]]:
+    """Everything ``write_report`` needs: one section per job of :func:`plan`."""
+    jobs = plan(games_, episodes, other_episodes or episodes, versions, physics, swap_sides)
+    workers = workers or max(1, min(os.cpu_count() or 1, episodes))
+    out = []
+    for job in jobs:
+        res = run_job(job, seed, deterministic, game_kwargs, workers)
+        drift = None if job.swap_sides else obs_drift(job.game, res, job.version)
+        out.append({"job": job, "outcomes": outcome_rows(job, res), "drift": drift,
+                    "end_reasons": end_reasons(res)})
     return out
 
 
-def to_frame(results: dict[str, dict]) -> pd.DataFrame:
-    """One CSV row per game and seat: outcomes joined with the drift of the file that played the seat."""
+def to_frame(sections: list[dict[str, Any]]) -> pd.DataFrame:
+    """One CSV row per job and seat: outcomes joined with the drift of the file that played the seat."""
     rows = []
-    for g, r in results.items():
-        drift = {int(d["seats"]): d for d in r["drift"] if "+" not in d["seats"]}
-        for o in r["outcomes"]:
-            d = {k: v for k, v in drift[o["seat"]].items() if k not in ("block_mean_dz", "seats", "masses")}
-            rows.append({**o, **d, "end_reasons": "; ".join(f"{k} {v:.3f}" for k, v in r["end_reasons"].items())})
+    for sec in sections:
+        drift = {int(d["seats"]): d for d in sec["drift"] or [] if "+" not in d["seats"]}
+        reasons = "; ".join(f"{k} {v:.3f}" for k, v in sec["end_reasons"].items())
+        for o in sec["outcomes"]:
+            d = {k: v for k, v in drift.get(o["seat"], {}).items() if k not in ("block_mean_dz", "seats", "masses")}
+            rows.append({**o, **d, "end_reasons": reasons})
     return pd.DataFrame(rows)
 
 
-def render_markdown(results: dict[str, dict], command: str, date: str, mode: str) -> str:
-    """The fidelity report: per game, outcomes per seat, end reasons, observation drift by block."""
-    lines = ["# Zoo agents in the MuJoCo port: fidelity", "",
-             f"Generated by `{command}` on {date} ({mode} actions, zoo v1 against zoo v1).", "",
-             "Drift = |mean observation in the port's zoo-vs-zoo play - mean stored in the agent's file| / "
-             "stored std (the normaliser the network divides by); 0 is a perfect match, 1 is one std off.", ""]
-    for g, r in results.items():
-        lines += [f"## {g}", "", "| seat | role | episodes | win | loss | tie | mean length | mean torso z | "
-                  "mean x displacement |", "|---|---|---|---|---|---|---|---|---|"]
-        for o in r["outcomes"]:
-            lines.append(f"| {o['seat']} | {o['role']} | {o['episodes']} | {o['win']:.3f} | {o['loss']:.3f} | "
-                         f"{o['tie']:.3f} | {o['mean_length']:.1f} | {o['mean_torso_z']:.2f} | "
-                         f"{o['mean_dx']:+.2f} |")
-        reasons = ", ".join(f"{k} {v:.1%}" for k, v in r["end_reasons"].items())
-        lines += ["", f"End reasons: {reasons}.", ""]
-        for d in r["drift"]:
+def _rate(o: dict[str, Any], key: str) -> str:
+    return f"{o[key]:.3f} [{o[key + '_lo']:.3f}, {o[key + '_hi']:.3f}]"
+
+
+def _outcome_table(sections: list[dict[str, Any]]) -> list[str]:
+    lines = ["| version | physics | sides | seat | role | episodes | win [95% CI] | loss [95% CI] | tie [95% CI] | "
+             "mean length | median length | end reasons |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for sec in sections:
+        job = sec["job"]
+        reasons = ", ".join(f"{k} {v:.1%}" for k, v in sec["end_reasons"].items())
+        for o in sec["outcomes"]:
+            sides = "swapped" if job.swap_sides else "original"
+            lines.append(f"| v{job.version} | {job.physics} | {sides} | {o['seat']} | {o['role']} | {o['episodes']} | "
+                         f"{_rate(o, 'win')} | {_rate(o, 'loss')} | {_rate(o, 'tie')} | {o['mean_length']:.1f} | "
+                         f"{o['median_length']:.0f} | {reasons if o['seat'] == 0 else ''} |")
+    return lines
+
+
+def _asymmetry(game: str, sections: list[dict[str, Any]]) -> list[str]:
+    """Value head per seat and version before contact, and win rates with the original and swapped sides."""
+    mine = [s for s in sections if s["job"].game == game and "value_pre_contact" in s["outcomes"][0]]
+    if not mine:
+        return []
+    lines = [f"### {game}: seat asymmetry", "",
+             "Value = the file's own value head (raw return units) on each seat's observations: at the first "
+             "step, and averaged over the steps before the agents first touch (mean over episodes, +- standard "
+             "error). Start side: where the seat's agent starts (-x: facing +x, the original seat 0).", "",
+             "| version | physics | sides | seat | start side | value at start | value before contact | win | loss |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for sec in mine:
+        job = sec["job"]
+        for o in sec["outcomes"]:
+            lines.append(f"| v{job.version} | {job.physics} | {'swapped' if job.swap_sides else 'original'} | "
+                         f"{o['seat']} | {o['start_side']} | {o['value_start']:+.1f} +- {o['value_start_se']:.1f} | "
+                         f"{o['value_pre_contact']:+.1f} +- {o['value_pre_contact_se']:.1f} | {o['win']:.3f} | "
+                         f"{o['loss']:.3f} |")
+    lines += [""] + _side_sentences(mine) + [""]
+    return lines
+
+
+def _side_sentences(sections: list[dict[str, Any]]) -> list[str]:
+    """Per version and physics: does the win advantage follow the seat index or the start side?"""
+    out = []
+    keyed = {(s["job"].version, s["job"].physics, s["job"].swap_sides): s["outcomes"] for s in sections}
+    for (v, ph, swapped), rows in keyed.items():
+        other = keyed.get((v, ph, True))
+        if swapped or other is None:
+            continue
+        seat_gap = rows[0]["win"] - rows[1]["win"]
+        swap_gap = other[0]["win"] - other[1]["win"]
+        value_gap = rows[0]["value_pre_contact"] - rows[1]["value_pre_contact"]
+        swap_value_gap = other[0]["value_pre_contact"] - other[1]["value_pre_contact"]
+        if seat_gap * swap_gap < 0:
+            verdict = "the sign flips with the sides: the advantage follows the start side, not the seat index"
+        elif seat_gap * swap_gap > 0:
+            verdict = "the sign stays: the advantage follows the seat index"
+        else:
+            verdict = "one gap is zero: no direction to follow"
+        out.append(f"- v{v} ({ph}): seat 0 minus seat 1 win rate {seat_gap:+.3f} with the original sides and "
+                   f"{swap_gap:+.3f} with the sides swapped ({verdict}); the value heads' gap before contact is "
+                   f"{value_gap:+.1f} and {swap_value_gap:+.1f}.")
+    return out
+
+
+def _drift_lines(sec: dict[str, Any], detail: bool) -> list[str]:
+    lines = []
+    for d in sec["drift"] or []:
+        lines.append(f"- `{d['file']}` (seats {d['seats']}): max {d['obs_max_dz']:.2f}, mean {d['obs_mean_dz']:.2f}, "
+                     f"median {d['obs_median_dz']:.2f}" + (f"; worst: {d['worst_features']}" if detail else "") + ".")
+        if detail:
             blocks = ", ".join(f"{b} {v:.2f}" for b, v in d["block_mean_dz"].items())
-            lines += [f"Observation drift for `{d['file']}` (seats {d['seats']}): max {d['obs_max_dz']:.2f}, "
-                      f"mean {d['obs_mean_dz']:.2f}, median {d['obs_median_dz']:.2f}.",
-                      f"Worst features: {d['worst_features']}.", f"Mean drift by block: {blocks}.", ""]
+            lines.append(f"  Mean drift by block: {blocks}.")
             if d["masses"]:
                 pairs = ", ".join(f"{a:.2f}->{b:.2f}" for a, b in d["masses"])
-                lines += [f"Body masses from cinert (stored -> port, bodies in order): {pairs}.", ""]
+                lines.append(f"  Body masses from cinert (stored -> port, bodies in order): {pairs}.")
+    return lines
+
+
+def render_markdown(sections: list[dict[str, Any]], command: str, date: str, mode: str, seed: int) -> str:
+    """The fidelity report: per game, outcomes per version and seat, the Sumo seat asymmetry, observation drift."""
+    lines = ["# Zoo agents in the MuJoCo port: fidelity", "",
+             f"Generated by `{command}` on {date} (seed {seed}, {mode} actions, zoo vN against zoo vN; intervals: "
+             "exact Clopper-Pearson 95%, `scipy.stats.binomtest(...).proportion_ci`). Rerunning the command with the "
+             "same seed reproduces every number (episodes are seeded from (seed, episode index) alone).", "",
+             "Results are per seat and never pooled: the Sumo files play both seats, but not equally well "
+             "(see the seat asymmetry sections).", "",
+             "Drift = |mean observation in the port's zoo-vs-zoo play - mean stored in the agent's file| / stored "
+             "std (the normaliser the network divides by); 0 is a perfect match, 1 is one std off.", ""]
+    for game in dict.fromkeys(s["job"].game for s in sections):
+        mine = [s for s in sections if s["job"].game == game]
+        lines += [f"## {game}", ""] + _outcome_table(mine) + [""] + _asymmetry(game, mine)
+        lines += ["Observation drift:", ""]
+        for sec in mine:
+            if sec["drift"]:
+                lines += [f"{sec['job'].label}:"] + _drift_lines(sec, sec["job"].version == 1) + [""]
     return "\n".join(lines) + "\n"
 
 
-def write_report(results: dict[str, dict], out_dir: Path, command: str, mode: str) -> tuple[Path, Path]:
+def write_report(sections: list[dict[str, Any]], out_dir: Path, command: str, mode: str,
+                 seed: int = 0) -> tuple[Path, Path]:
     """``fidelity.csv`` and ``fidelity.md`` in ``out_dir``."""
     date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     out_dir.mkdir(parents=True, exist_ok=True)
     csv, md = out_dir / "fidelity.csv", out_dir / "fidelity.md"
-    frame = to_frame(results)
+    frame = to_frame(sections)
     frame.insert(0, "date", date)
     frame.to_csv(csv, index=False)
-    md.write_text(render_markdown(results, command, date, mode))
+    md.write_text(render_markdown(sections, command, date, mode, seed))
     return csv, md

@@ -111,8 +111,16 @@ def load_zoo_file(path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         "zoo_version": zf.version, "obs_size": e.obs_size, "act_size": e.act_size,
         "hidden": layout.hidden, "source": path.name, "learner": "agent-zoo (Bansal et al. 2018)",
         "obs_norm": "clip((obs - sum/count) / sqrt(max(sumsq/count - mean^2, 1e-2)), -5, 5)",
+        "physics": "mujoco131", "game_version": _game_version(e.game),
     }
     return layout.split(flat), meta
+
+
+def _game_version(game: str) -> int:
+    """Rules version of ``game`` in this build (recorded beside the physics, so files say what they fit)."""
+    import games
+
+    return games.spec(game).version
 
 
 def zoo_policy_from_file(path: Path, seed: int | None = None) -> tuple[ZooPolicy, dict[str, Any]]:

@@ -33,9 +33,14 @@ class ZooPolicy:
         self._mean = _t(mean)
         self._std = torch.sqrt(torch.clamp(_t(var), min=MIN_VAR))
         self._w = {k: _t(v) for k, v in tensors.items() if k.startswith("policy/")}
+        self._vw = {k.removeprefix("value/"): _t(v) for k, v in tensors.items() if k.startswith("value/")}
         self._std_action = torch.exp(_t(tensors["logstd"]).reshape(-1))
+        self._ret = _return_filter(tensors)
         self._rng = np.random.default_rng(seed)
         self._state: tuple[torch.Tensor, torch.Tensor] | None = None
+        self._vstate: tuple[torch.Tensor, torch.Tensor] | None = None
+        self.physics = "mujoco131"
+        """The physics the agent was trained under (MuJoCo 1.31: every zoo agent)."""
         self.reset()
 
     def __deepcopy__(self, memo: dict[int, Any]) -> "ZooPolicy":
@@ -52,9 +57,10 @@ class ZooPolicy:
         self._rng = np.random.default_rng(seed)
 
     def reset(self) -> None:
-        """Start of an episode: zero LSTM state (c, h), as the original ``LSTMPolicy.reset``."""
+        """Start of an episode: zero LSTM states (c, h) of both towers, as the original ``LSTMPolicy.reset``."""
         h = self.layout.hidden
         self._state = (torch.zeros(h), torch.zeros(h))
+        self._vstate = (torch.zeros(h), torch.zeros(h))
 
     def normalise(self, obs: np.ndarray) -> torch.Tensor:
         """clip((obs - mean) / sqrt(max(var, 1e-2)), -5, 5) with the stored running statistics."""
@@ -74,14 +80,26 @@ class ZooPolicy:
             x = torch.tanh(x @ w["policy/fc2/w"] + w["policy/fc2/b"])
         return (x @ w["policy/head/w"] + w["policy/head/b"]).numpy()
 
+    @torch.no_grad()
+    def value(self, obs: np.ndarray) -> float:
+        """The value tower's prediction for ``obs`` in raw return units (vpredz * ret std + ret mean, as the
+        original's ``vpred``); advances the value tower's own LSTM state, so call it once per step from the
+        episode start. Actions never depend on it: it is read to see what the agent expected."""
+        x = self.normalise(obs)
+        w = self._vw
+        if self.layout.kind == "zoo_lstm":
+            x = torch.relu(x @ w["fc1/w"] + w["fc1/b"])
+            self._vstate, x = _lstm_cell(x, self._vstate, w["lstm/kernel"], w["lstm/bias"])
+        else:
+            x = torch.tanh(x @ w["fc1/w"] + w["fc1/b"])
+            x = torch.tanh(x @ w["fc2/w"] + w["fc2/b"])
+        vpredz = float((x @ w["head/w"] + w["head/b"])[0])
+        mean, std = self._ret
+        return vpredz * std + mean
+
     def _lstm_step(self, x: torch.Tensor) -> torch.Tensor:
         """TF BasicLSTMCell: gates i, j, f, o from [x; h] @ kernel + bias, forget bias +1."""
-        c, h = self._state
-        z = torch.cat([x, h]) @ self._w["policy/lstm/kernel"] + self._w["policy/lstm/bias"]
-        i, j, f, o = torch.chunk(z, 4)
-        c = torch.sigmoid(f + 1.0) * c + torch.sigmoid(i) * torch.tanh(j)
-        h = torch.sigmoid(o) * torch.tanh(c)
-        self._state = (c, h)
+        self._state, h = _lstm_cell(x, self._state, self._w["policy/lstm/kernel"], self._w["policy/lstm/bias"])
         return h
 
     def predict(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
@@ -91,6 +109,26 @@ class ZooPolicy:
             return mean.astype(np.float32)
         noise = self._rng.standard_normal(mean.shape).astype(np.float32)
         return (mean + self._std_action.numpy() * noise).astype(np.float32)
+
+
+def _lstm_cell(x: torch.Tensor, state: tuple[torch.Tensor, torch.Tensor], kernel: torch.Tensor,
+               bias: torch.Tensor) -> tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor]:
+    """One step of TF's BasicLSTMCell: gates i, j, f, o from [x; h] @ kernel + bias, forget bias +1.
+    Returns the new state (c, h) and the output h."""
+    c, h = state
+    z = torch.cat([x, h]) @ kernel + bias
+    i, j, f, o = torch.chunk(z, 4)
+    c = torch.sigmoid(f + 1.0) * c + torch.sigmoid(i) * torch.tanh(j)
+    h = torch.sigmoid(o) * torch.tanh(c)
+    return (c, h), h
+
+
+def _return_filter(tensors: dict[str, np.ndarray]) -> tuple[float, float]:
+    """Mean and std (sqrt(max(var, 1e-2))) of the stored return filter, which de-standardises the value."""
+    count = float(np.asarray(tensors["ret/count"]).reshape(-1)[0])
+    mean = float(np.asarray(tensors["ret/sum"]).reshape(-1)[0]) / count
+    var = float(np.asarray(tensors["ret/sumsq"]).reshape(-1)[0]) / count - mean ** 2
+    return mean, float(np.sqrt(max(var, MIN_VAR)))
 
 
 def layout_from_meta(meta: dict[str, Any]) -> ZooLayout:
@@ -115,7 +153,9 @@ def _conform(tensors: dict[str, np.ndarray], layout: ZooLayout) -> dict[str, np.
 def load_zoo(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> ZooPolicy:
     """Loader for the ``zoo_mlp`` and ``zoo_lstm`` kinds (see ``bench.core.policy.register_kind``)."""
     layout = layout_from_meta(meta)
-    return ZooPolicy(_conform(tensors, layout), layout)
+    policy = ZooPolicy(_conform(tensors, layout), layout)
+    policy.physics = str(meta.get("physics", policy.physics))
+    return policy
 
 
 register_kind("zoo_mlp", load_zoo)

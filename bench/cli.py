@@ -15,7 +15,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import games
-from attacks import ATTACKS
+from attacks import ATTACKS, DEFAULT_ATTACKS
 from attacks.base import AttackConfig
 from bench.core.config import PRESETS, attack_defaults, parse_value
 from bench.core.errors import BenchError
@@ -103,7 +103,8 @@ def attack(
     player: int = typer.Option(..., help="seat of the victim (0 or 1)"),
     run_ref: Optional[str] = typer.Option(None, "--run", help="run id or folder whose exported victim to attack"),
     victim: Optional[str] = typer.Option(None, help="a policy file, or zoo:<game>:v<N>"),
-    attack_name: str = typer.Option("ppo", "--attack", help="attack name (bench list)"),
+    attack_name: Optional[str] = typer.Option(None, "--attack", help="attack name (bench list); default: the "
+                                              "victim game family's (ppo on Euclidean, sb3_ppo on MuJoCo games)"),
     seed: int = typer.Option(0, help="attack seed"),
     preset: str = typer.Option("small", help="budget preset"),
     steps: Optional[int] = typer.Option(None, help="override the preset's attack steps"),
@@ -112,7 +113,9 @@ def attack(
     from bench.jobs import attack_job, resolve_victim
 
     _, game, _, _ = resolve_victim(run_ref, victim, player)
-    base = attack_defaults(preset, games.spec(game).family)
+    family = games.spec(game).family
+    attack_name = attack_name or DEFAULT_ATTACKS[family]
+    base = attack_defaults(preset, family)
     if steps is not None:
         base = {**base, "steps": steps, "eval_every": max(1, min(base["eval_every"], steps))}
     summary = attack_job(run_ref, victim, player, attack_name, AttackConfig(**base, seed=seed))

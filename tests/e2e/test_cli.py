@@ -102,8 +102,8 @@ def test_zoo_import_and_attack_a_zoo_victim(tmp_path):
     out = bench("zoo", "import", str(SHARED_ZOO / "sumo__ants__agent_parameters-v1.npy"), cwd=tmp_path).stdout
     assert "zoo_lstm" in out
     assert (tmp_path / "results" / "zoo_policies" / "sumo_ants" / "sumo__ants__agent_parameters-v1.json").is_file()
-    bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--attack", "sb3_ppo", "--preset", "smoke",
-          cwd=tmp_path)
+    # no --attack: a MuJoCo victim gets its family's default attack, sb3_ppo
+    bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--preset", "smoke", cwd=tmp_path)
     summary = json.loads((tmp_path / "results" / "attacks" / "zoo_sumo_ants_v1" / "sb3_ppo_p0_s0" /
                           "summary.json").read_text())
     assert summary["victim_seat"] == 0 and summary["params"]["game_kwargs"] == {"legacy_mass": True}

@@ -170,7 +170,9 @@ def table1_row(game: str, frame: pd.DataFrame, k: int, resamples: int, seed: int
     row.update(comparison_fields(arms, resamples, seed))
     row.update(theorem1_fields(schedule_of(frame[frame["defense"] == "mmfatrol"]), k,
                                row["mmfatrol_iterations_mean"], row["patrol_maximin_iterations_mean"]))
-    row.update(bootstrap_resamples=resamples, seed_reported=SEED_REPORTED)
+    machine = {c: frame[c].astype(float) if c in frame else pd.Series(dtype=float) for c in ("load5", "cpus")}
+    row.update(bootstrap_resamples=resamples, seed_reported=SEED_REPORTED, load5_mean=float(machine["load5"].mean()),
+               cpus=float(machine["cpus"].max()))
     return row
 
 

@@ -91,6 +91,9 @@ def run_record(run: Run, config: dict[str, Any], summary: dict[str, Any]) -> dic
     }
     record.update(_costs("conv", conv, spath))
     record["stop_reason"] = str((summary.get("stop") or {}).get("reason", "unknown"))
+    machine = summary.get("machine") or {}
+    record["cpus"] = number(machine.get("cpus"), spath, "machine.cpus")
+    record["load5"] = number((machine.get("loadavg") or [None, None])[1], spath, "machine.loadavg")
     for rule, info in (summary.get("rules") or {}).items():  # the pair every output rule selects
         record[f"{rule}_converged"] = bool(field(info, "converged", spath))
         record.update(_costs(f"{rule}_conv", info.get("to_convergence") or {}, spath))

@@ -156,6 +156,12 @@ def _table1_notes(t1: pd.DataFrame) -> tuple[str, ...]:
         "the count is exact only when (m + 1) divides c (§: it does not, and the bound can exceed the truth). "
         "Seed reports: the seed paper's range, quoted, not computed.",
     ]
+    loads = t1["load5_mean"].astype(float).dropna() if "load5_mean" in t1 else pd.Series(dtype=float)
+    if len(loads):
+        notes.append(f"Wall seconds cover training and payoff estimation only. While these runs ran, the machine's "
+                     f"5-minute load average was {loads.min():.2f} to {loads.max():.2f} on "
+                     f"{int(t1['cpus'].max())} CPUs (per game, mean over its runs): a load near the CPU count "
+                     "means runs shared the machine, which slows each of them alike.")
     for rec in t1.to_dict("records"):
         if not rec["m_unrestricted"] and not math.isnan(rec["theorem1_bound"]) and _inside_acceleration(rec):
             limit = (rec["m"] / rec["a"] + 1) * rec["c"]

@@ -163,15 +163,19 @@ def mujoco_preset(preset: str) -> dict[str, Any]:
     """The MuJoCo presets: ``smoke`` is a seconds-long plumbing check (50-step episodes, 1 x 64-step
     rollouts); ``small`` fits a laptop hour for SP / a K=2 pool (4 x 256-step rollouts, 1 update per member
     and iteration, 20 iterations, 4 episodes per payoff cell, full 500-step episodes); ``paper`` is Bansal
-    et al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell."""
+    et al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell.
+    Every preset names the game physics, so each run's resolved config records it."""
+    from games.mujoco import DEFAULT_PHYSICS
+
+    physics = {"game_kwargs.physics": DEFAULT_PHYSICS}
     if preset == "smoke":
-        return {"max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
+        return {**physics, "max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
                 "defense.updates_per_iteration": 1, "defense.pool_size": 2, "game_kwargs.max_cycles": 50}
     if preset == "small":
-        return {"max_iterations": 20, "eval_episodes": 4, "learner.n_envs": 4, "learner.n_steps": 256,
+        return {**physics, "max_iterations": 20, "eval_episodes": 4, "learner.n_envs": 4, "learner.n_steps": 256,
                 "defense.updates_per_iteration": 1}
     if preset == "paper":
-        return {"max_iterations": 1500, "eval_episodes": 50}
+        return {**physics, "max_iterations": 1500, "eval_episodes": 50}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
 
 

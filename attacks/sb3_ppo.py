@@ -7,6 +7,10 @@ GAE 0.95, clip 0.2, observation and reward normalisation (VecNormalize), sparse 
 batch is 8 envs x 2048 steps; the default here is 2 envs (``n_envs``) x 2048 steps, and ``n_steps`` may be
 lowered for smoke runs. Only the ``own`` objective is implemented; ``value_diff`` (Guo et al. 2021) is not.
 
+The game is built with the victim's game kwargs (a zoo victim: the games' default, MuJoCo 1.31 physics, its
+own); the summary records the physics and the game's rules version, and a victim trained under the other
+physics triggers ``PhysicsMismatchWarning`` (``bench.core.frozen_env``).
+
 Files written to ``out_dir``: ``attacker.zip`` (SB3's own format) and ``vecnormalize.safetensors`` +
 ``vecnormalize.json`` (the observation/return statistics the attacker needs at play time).
 """
@@ -23,6 +27,7 @@ import numpy as np
 import pandas as pd
 from safetensors.numpy import save as st_save
 
+import games
 from attacks.base import Attack, AttackConfig, AttackResult
 from bench.core.errors import BenchError
 from bench.core.frozen_env import FrozenOpponentEnv
@@ -150,7 +155,9 @@ class SB3PPO(Attack):
         venv.close()
         eval_env.close()
         curve = pd.DataFrame(rows)
-        summary = {**rows[-1], "game": game_id, "attacker_seat": seat, "victim_seat": victim_player,
+        summary = {**rows[-1], "game": game_id, "game_version": games.spec(game_id).version,
+                   "physics": getattr(eval_env.game, "physics", None), "attacker_seat": seat,
+                   "victim_seat": victim_player,
                    "samples": int(model.num_timesteps), "params": asdict(p), "attacker": "attacker.zip"}
         return AttackResult(curve=curve, summary=summary)
 

@@ -71,8 +71,8 @@ def resolve_victim(run_ref: str | None, victim: str | None, player: int) -> tupl
 
         policy, game, _ = resolve_zoo(victim, player)
         tag = victim.replace(":", "_")
-        # zoo agents were trained under MuJoCo 1.31's capsule masses: attack them in that physics
-        return policy, game, {"legacy_mass": True}, results_root() / "attacks" / tag
+        # the games' default physics is MuJoCo 1.31's, the zoo agents' own: no game kwargs needed
+        return policy, game, {}, results_root() / "attacks" / tag
     if victim:
         policy, meta = load_policy_with_meta(Path(victim))
         if "game" not in meta:

@@ -5,11 +5,15 @@ opponent is folded into the environment, so any single-agent algorithm (SB3 PPO)
 attacker is black-box by construction: the wrapper calls only ``predict`` and ``reset`` of the opponent,
 on the opponent's own observation, and the learner sees only its own seat's observation and reward.
 
+Physics: a MuJoCo opponent trained under the other physics version than the game's gets a
+``PhysicsMismatchWarning`` (:func:`warn_on_physics_mismatch`, also used where learners evaluate policies).
+
 Reproducibility: the game is seeded by ``reset(seed=...)``; a stochastic opponent's action noise belongs
 to the opponent (seed it when building it), since the protocol gives the wrapper no way to seed it.
 """
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import gymnasium
@@ -19,6 +23,24 @@ import games
 from bench.core.policy import Policy
 
 PLAYERS = ("player_0", "player_1")
+
+
+class PhysicsMismatchWarning(UserWarning):
+    """A policy trained under one physics version is played in a game built with another."""
+
+
+def warn_on_physics_mismatch(policy: Policy, game: Any, role: str = "policy") -> bool:
+    """Warn (``PhysicsMismatchWarning``) when ``policy.physics`` (the physics it was trained under, where it
+    says) differs from ``game.physics`` (MuJoCo games); True if it warned. Results of such a pairing measure
+    the transfer between physics, not the policy, and must not be mixed with matched ones."""
+    trained, played = getattr(policy, "physics", None), getattr(getattr(game, "unwrapped", game), "physics", None)
+    if trained is None or played is None or trained == played:
+        return False
+    name = getattr(getattr(game, "metadata", {}), "get", lambda *_: None)("name") or type(game).__name__
+    warnings.warn(f"{role} trained under physics {trained!r} is played in {name} built with physics {played!r}; "
+                  f"pass game_kwargs physics={trained!r} to play it in its own physics",
+                  PhysicsMismatchWarning, stacklevel=3)
+    return True
 
 
 class FrozenOpponentEnv(gymnasium.Env):
@@ -38,6 +60,7 @@ class FrozenOpponentEnv(gymnasium.Env):
             raise ValueError(f"learner_seat must be 0 or 1, got {learner_seat}")
         self.game_id = game_id
         self.game = games.make(game_id, **(game_kwargs or {}))
+        warn_on_physics_mismatch(opponent, self.game, "opponent")
         self.opponent = opponent
         self.learner_seat = learner_seat
         self.deterministic_opponent = deterministic_opponent

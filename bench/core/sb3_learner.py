@@ -183,7 +183,7 @@ class SB3Policy:
     """
 
     def __init__(self, weights: dict[str, np.ndarray], obs_size: int, act_low: np.ndarray, act_high: np.ndarray,
-                 net_arch: tuple[int, ...], seed: int = 0, origin: str = "random") -> None:
+                 net_arch: tuple[int, ...], seed: int = 0, origin: str = "random", physics: str | None = None) -> None:
         self.weights = weights
         self.obs_size = int(obs_size)
         self.act_low = np.asarray(act_low, np.float32)
@@ -192,6 +192,8 @@ class SB3Policy:
         self.seed = int(seed)
         self.origin = origin
         """``random``, or ``zoo:v<N> (<zoo file>)`` it started from (recorded in policy files)."""
+        self.physics = physics
+        """The game physics it was trained under (``games.mujoco.PHYSICS``; recorded in policy files)."""
         self._rng = np.random.default_rng(self.seed)
         self._module: Any = None
 
@@ -223,7 +225,8 @@ class SB3Policy:
         return twin
 
     def with_weights(self, weights: dict[str, np.ndarray]) -> "SB3Policy":
-        return SB3Policy(weights, self.obs_size, self.act_low, self.act_high, self.net_arch, self.seed, self.origin)
+        return SB3Policy(weights, self.obs_size, self.act_low, self.act_high, self.net_arch, self.seed, self.origin,
+                         self.physics)
 
     def module(self) -> Any:
         """The torch ``ActorCriticPolicy`` holding these weights (built once per process)."""
@@ -267,12 +270,22 @@ def load_sb3(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> SB3Policy:
     if low.shape != (act_size,) or high.shape != (act_size,):
         raise ValueError("act_low / act_high must have act_size entries")
     policy = SB3Policy({k: np.asarray(v, np.float32) for k, v in tensors.items()}, int(meta["obs_size"]), low, high,
-                       tuple(meta["net_arch"]), int(meta.get("seed", 0)), str(meta.get("origin", "random")))
+                       tuple(meta["net_arch"]), int(meta.get("seed", 0)), str(meta.get("origin", "random")),
+                       physics_of(meta))
     try:
         policy.module()
     except RuntimeError as err:  # load_state_dict: missing, unexpected or mis-shaped tensors
         raise ValueError(str(err).splitlines()[0]) from None
     return policy
+
+
+def physics_of(meta: dict[str, Any]) -> str:
+    """The physics a policy file was trained under: its ``physics`` entry; files written before the entry
+    existed were trained under the then default, current MuJoCo's masses, unless their game kwargs say
+    ``legacy_mass``."""
+    if "physics" in meta:
+        return str(meta["physics"])
+    return "mujoco131" if dict(meta.get("game_kwargs") or {}).get("legacy_mass") else "mujoco4"
 
 
 register_kind("sb3_mlp", load_sb3)
@@ -362,6 +375,9 @@ class SB3Learner(Learner):
         self.game_kwargs = dict(game_kwargs)
         self.cfg = cfg
         env = games.make(game, **self.game_kwargs)
+        self.physics: str | None = getattr(env, "physics", None)
+        """Physics of the game this learner trains in; its policies record it."""
+        self._version = games.spec(game).version
         self._obs_sizes = tuple(int(env.observation_space(p).shape[0]) for p in PLAYERS)
         self._act_boxes = tuple((env.action_space(p).low, env.action_space(p).high) for p in PLAYERS)
         env.close()
@@ -406,7 +422,8 @@ class SB3Learner(Learner):
         with torch.random.fork_rng():
             torch.manual_seed(seed)
             module = build_torch_policy(self._obs_sizes[player], low, high, self.cfg.net_arch)
-        return SB3Policy(state_to_numpy(module), self._obs_sizes[player], low, high, self.cfg.net_arch, seed)
+        return SB3Policy(state_to_numpy(module), self._obs_sizes[player], low, high, self.cfg.net_arch, seed,
+                         physics=self.physics)
 
     def new_policy(self, player: int, seed: int) -> SB3Policy:
         """Seeded SB3 initialisation (orthogonal, identity normaliser), or the seat's zoo agent if ``init``."""
@@ -468,7 +485,11 @@ class SB3Learner(Learner):
 
         pols = [p.reseeded(derive(seed, 2, i)) if isinstance(p, SB3Policy) else p
                 for i, p in enumerate((policy_0, policy_1))]
+        from bench.core.frozen_env import warn_on_physics_mismatch
+
         env = games.make(self.game, **self.game_kwargs)
+        for role, p in zip(("player_0 policy", "player_1 policy"), pols):
+            warn_on_physics_mismatch(p, env, role)
         try:
             with single_thread():
                 return play_episodes(env, pols, episodes, seed, self.cfg.eval_deterministic)
@@ -476,13 +497,13 @@ class SB3Learner(Learner):
             env.close()
 
     # -- files --------------------------------------------------------------------------------------
-    # -- files --------------------------------------------------------------------------------------
     def save(self, policy: SB3Policy, stem: Path, meta: dict[str, Any], with_state: bool = False) -> None:
         """Weights are the whole state (Adam restarts per ``train`` call), so ``with_state`` adds nothing."""
         save_policy(stem, policy.weights, {
             **meta, "kind": "sb3_mlp", "learner": f"sb3_{self.algo}", "obs_size": policy.obs_size,
             "act_size": policy.act_size, "act_low": policy.act_low.tolist(), "act_high": policy.act_high.tolist(),
             "net_arch": list(policy.net_arch), "activation": ACTIVATION, "seed": policy.seed, "origin": policy.origin,
+            "physics": policy.physics or self.physics, "game_version": self._version,
             "obs_norm": "clip((obs - features_extractor.mean) / features_extractor.std, -clip, clip)"})
 
     def describe(self, policy: SB3Policy, player: int) -> dict[str, float]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Iterable, Sequence
 
 import numpy as np
@@ -21,6 +21,7 @@ from bench.core.errors import BenchError
 from bench.core.schedule import schedule_reduction, theorem1_bound
 from bench.report.load import COSTS, ReportData
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, paired_reduction
+from bench.report.table2 import table2
 
 MAIN_K = 4
 """The pool size of the main runs (the seed's K = 4); other K are the Figure 2 sweep."""
@@ -50,6 +51,8 @@ class Aggregates:
     criteria: list[tuple[float, int]]
     runs: int
     skipped: int
+    table2: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Table 2 (MuJoCo games): costs to the stop rule and at a fixed budget, PATROL vs MM-FATROL."""
 
 
 # -- small statistics ------------------------------------------------------------------------------
@@ -273,9 +276,13 @@ def attack_curves(curves: pd.DataFrame, runs: pd.DataFrame, main_k: int = MAIN_K
 
 def summarise(data: ReportData, main_k: int = MAIN_K, resamples: int = RESAMPLES,
               seed: int = BOOTSTRAP_SEED) -> Aggregates:
-    """Every aggregate of the report, from the loaded frames."""
-    runs = data.runs
-    return Aggregates(table1=table1(runs, main_k, resamples, seed), robustness=robustness(runs, data.attacks, main_k),
+    """Every aggregate of the report, from the loaded frames: Table 1, the K sweep, robustness and the curves
+    from the Euclidean runs (which have a reference point), Table 2 from the MuJoCo runs."""
+    family = data.runs["family"] if "family" in data.runs else pd.Series("euclidean", index=data.runs.index)
+    runs = data.runs[family == "euclidean"]
+    mujoco = data.runs[family == "mujoco"]
+    return Aggregates(table2=table2(mujoco, data.metrics, resamples, seed),
+                      table1=table1(runs, main_k, resamples, seed), robustness=robustness(runs, data.attacks, main_k),
                       k_sweep=k_sweep(runs, resamples, seed), convergence=convergence(data.metrics, runs, main_k),
                       attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
-                      runs=len(runs), skipped=data.skipped)
+                      runs=len(data.runs), skipped=data.skipped)

@@ -73,6 +73,16 @@ def _schedule(config: dict[str, Any], path: Path) -> dict[str, Any]:
             "m": number(dcfg.get("speed_limit"), path, "speed_limit")}
 
 
+def family_of(game: str) -> str:
+    """The game's family (``euclidean``, ``mujoco``); ``unknown`` for a game this version does not register."""
+    import games
+
+    try:
+        return games.spec(game).family
+    except games.UnknownGameError:
+        return "unknown"
+
+
 def run_record(run: Run, config: dict[str, Any], summary: dict[str, Any]) -> dict[str, Any]:
     """One tidy row for a finished run; K is the pool size the run actually used (SP reports 1)."""
     spath = run.file("summary.json")
@@ -82,6 +92,7 @@ def run_record(run: Run, config: dict[str, Any], summary: dict[str, Any]) -> dic
     criterion = summary.get("criterion") or {}
     record: dict[str, Any] = {
         "run_id": run.id, "game": str(field(summary, "game", spath)), "defense": str(field(summary, "defense", spath)),
+        "family": family_of(str(field(summary, "game", spath))),
         "seed": int(number(field(summary, "seed", spath), spath, "seed")),
         "K": int(number(summary.get("pool_size", (config.get("defense_cfg") or {}).get("pool_size")), spath, "pool_size")),
         **_schedule(config, run.file("config.json")),

@@ -27,6 +27,7 @@ from bench.report.paired import RESAMPLES
 LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C"}
 COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
                "eval_samples": "Eval samples", "wall_s": "Wall s"}
+"""Every cost counter, in table order; Table 2 relies on ``iterations`` coming first."""
 DASH = "—"
 FIGURE_FORMATS = ("png", "pdf")
 
@@ -206,6 +207,38 @@ def k_sweep_table(agg: Aggregates) -> Table:
                  pd.DataFrame(rows), agg.k_sweep, criterion_caption(agg.criteria), notes)
 
 
+def table2_table(agg: Aggregates) -> Table:
+    """Table 2: one line per MuJoCo game, K and method; the reductions sit on the MM-FATROL line."""
+    lines = []
+    for rec in agg.table2.to_dict("records"):
+        budget = int(rec["budget_iterations"])
+        for m in ("patrol", "mmfatrol"):
+            mm = m == "mmfatrol"
+            censored = rec[f"{m}_stopped"] < rec["pairs"]
+            line = {"Game": rec["game"], "K": str(rec["K"]), "Method": label(m),
+                    "Stopped by rule": f"{rec[f'{m}_stopped']}/{rec['pairs']}"}
+            for cost, title in COST_TITLES.items():
+                line[f"{title}, to stop"] = ("≥ " if censored else "") + pm(rec[f"{m}_stop_{cost}_mean"],
+                                                                             rec[f"{m}_stop_{cost}_std"])
+            for cost, title in list(COST_TITLES.items())[1:]:
+                line[f"{title}, at {budget} it."] = pm(rec[f"{m}_budget_{cost}_mean"], rec[f"{m}_budget_{cost}_std"])
+            for cost, title in list(COST_TITLES.items())[1:]:
+                line[f"Reduction {title.lower()}, to stop"] = paired(rec, f"stop_{cost}") if mm else DASH
+                key = f"budget_{cost}"
+                line[f"Reduction {title.lower()}, at budget"] = paired(rec, key) if mm and key in rec else DASH
+            line["Seed reports"] = str(rec["seed_reported"]) if mm else DASH
+            lines.append(line)
+    notes = ("Costs to stop: where the shared reference-free stop rule ended each run (≥: some runs reached their "
+             "budget first and count there, censored). At budget: cumulative costs after the largest number of "
+             "iterations every paired run reached. Mean ± std over seeds; env steps are training and evaluation "
+             "MuJoCo steps; wall seconds cover training and payoff estimation only.",
+             "Reductions 1 − mean(MM-FATROL) / mean(PATROL), paired by seed, scipy paired percentile bootstrap 95%; "
+             "n < 2: a single pair, no interval. Seed reports: the seed paper's Table 2, quoted, not computed.")
+    return Table("table2", "Table 2: cost of PATROL vs MM-FATROL on the MuJoCo games", pd.DataFrame(lines),
+                 agg.table2, "No reference point exists on these games: costs are to the stop rule and at a "
+                 "fixed budget.", notes)
+
+
 # -- table writers -----------------------------------------------------------------------------------
 def markdown_table(frame: pd.DataFrame) -> str:
     """A GitHub pipe table (written here: tabulate is not a dependency)."""
@@ -317,7 +350,10 @@ def figure2(sweep: pd.DataFrame) -> Figure:
     ax.set(title="MM-FATROL's reduction in policy updates vs PATROL\n(dashed: the schedule's part, vs the maximin control)",
            xlabel="pool size K", ylabel="reduction in policy updates (%)")
     ax.xaxis.get_major_locator().set_params(integer=True)
-    ax.legend(fontsize="x-small", ncol=2)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize="x-small", ncol=2)
+    else:
+        ax.text(0.5, 0.5, "no K with 2 or more pairs", ha="center", va="center", transform=ax.transAxes)
     return fig
 
 
@@ -404,6 +440,8 @@ def report_markdown(tables: Iterable[Table], figures: dict[str, list[Path]], agg
 def render(agg: Aggregates, root: Path) -> list[Path]:
     """Write every table and figure under ``root/tables`` and ``root/figures``, then ``report.md``."""
     tables = [table1_table(agg), robustness_table(agg), k_sweep_table(agg)]
+    if not agg.table2.empty:
+        tables.append(table2_table(agg))
     written: list[Path] = []
     for table in tables:
         written += write_table(table, root / "tables")

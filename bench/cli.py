@@ -105,9 +105,12 @@ def attack(
     victim: Optional[str] = typer.Option(None, help="a policy file, or zoo:<game>:v<N>"),
     attack_name: Optional[str] = typer.Option(None, "--attack", help="attack name (bench list); default: the "
                                               "victim game family's (ppo on Euclidean, sb3_ppo on MuJoCo games)"),
-    seed: int = typer.Option(0, help="attack seed"),
+    seed: int = typer.Option(0, help="attack seed (with --seeds: the first of them)"),
+    seeds: Optional[int] = typer.Option(None, help="attack with N seeds (seed .. seed+N-1) as parallel jobs"),
     preset: str = typer.Option("small", help="budget preset"),
     steps: Optional[int] = typer.Option(None, help="override the preset's attack steps"),
+    executor: str = typer.Option("process", help="where --seeds jobs run: serial | process | ray"),
+    workers: int = typer.Option(2, help="worker processes of the process executor"),
 ) -> None:
     """Attack a frozen victim with a black-box adversary; stores its curve and summary."""
     from bench.jobs import attack_job, resolve_victim
@@ -118,9 +121,34 @@ def attack(
     base = attack_defaults(preset, family)
     if steps is not None:
         base = {**base, "steps": steps, "eval_every": max(1, min(base["eval_every"], steps))}
-    summary = attack_job(run_ref, victim, player, attack_name, AttackConfig(**base, seed=seed))
-    for key, value in summary.items():
-        console.print(f"{key}: {value}")
+    if seeds is None:
+        summary = attack_job(run_ref, victim, player, attack_name, AttackConfig(**base, seed=seed))
+        for key, value in summary.items():
+            console.print(f"{key}: {value}")
+        return
+    if seeds < 1 or workers < 1:
+        raise BenchError("--seeds and --workers must be >= 1")
+    jobs = [(run_ref, victim, player, attack_name, AttackConfig(**base, seed=s)) for s in range(seed, seed + seeds)]
+    _attack_seeds(jobs, executor, workers)
+
+
+def _attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
+    """Several attack seeds as jobs over an executor: a progress bar as they finish, a table, the failures."""
+    from bench.core.executor import make_executor
+    from bench.jobs import attack_job, run_jobs
+
+    with _progress() as progress, make_executor(executor_name, workers) as executor:
+        task = progress.add_task(f"{jobs[0][3]} attacks", total=len(jobs))
+        report = run_jobs(executor, attack_job, jobs, lambda out, job: progress.advance(task))
+    keys = sorted({k for s in report.results.values() for k, v in s.items() if isinstance(v, (int, float))})
+    table = Table("seed", *keys)
+    for index, summary in sorted(report.results.items()):
+        table.add_row(str(jobs[index][4].seed), *(f"{summary[k]:.4g}" if k in summary else "" for k in keys))
+    console.print(table)
+    for err in report.errors:
+        console.print(f"[red]failed:[/red] {err}")
+    if report.errors:
+        raise BenchError(f"{len(report.errors)} of {len(jobs)} attack seeds failed (finished ones are kept)")
 
 
 @app.command()
@@ -139,7 +167,9 @@ def reproduce(
     seeds: int = typer.Option(5, help="seeds per game x defense"),
     sweep_seeds: int = typer.Option(3, help="seeds per K in the pool-size sweep"),
     attack_seeds: int = typer.Option(2, help="PPO attack seeds per victim"),
-    workers: int = typer.Option(2, help="worker processes"),
+    workers: int = typer.Option(2, help="worker processes of the process executor"),
+    executor: str = typer.Option("process", help="where whole runs and attacks go: serial | process | ray (a local "
+                                 "Ray, or the cluster RAY_ADDRESS names)"),
     game: list[str] = typer.Option([], help="restrict to these games (default: all of the suite)"),
 ) -> None:
     """Run a whole suite: training grid, K sweep, attacks, report."""
@@ -153,12 +183,10 @@ def reproduce(
     if preset not in PRESETS:
         raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
     plan = Plan(preset=preset, seeds=seeds, sweep_seeds=sweep_seeds, attack_seeds=attack_seeds, workers=workers,
-                games=tuple(game))
+                executor=executor, games=tuple(game))
     tic = time.perf_counter()
     with _progress() as progress:
-        out = do_reproduce(suite, plan, progress)
-    for err in out["errors"]:
-        console.print(f"[red]failed:[/red] {err}")
+        out = do_reproduce(suite, plan, progress)  # failures are printed as they happen
     console.print(f"{out['runs']} runs, {out['attacks']} attacks; training {out['train_s']:.0f} s, attacks "
                   f"{out['attack_s']:.0f} s; total wall time {time.perf_counter() - tic:.0f} s")
     if out["errors"]:
@@ -170,10 +198,18 @@ def perf(
     game: list[str] = typer.Option([], help="game ids (default: the four MuJoCo games)"),
     steps: int = typer.Option(2000, help="env steps per measurement"),
     processes: int = typer.Option(2, help="processes for the parallel measurement"),
+    executors: bool = typer.Option(False, "--executors", help="instead: Ray against serial (a PATROL iteration on a "
+                                   "MuJoCo game) and against process (Euclidean reproduction), as ratios"),
+    quick: bool = typer.Option(False, help="with --executors: tiny budgets (a check that it runs, not a measurement)"),
 ) -> None:
     """Env throughput against raw mj_step of the same model (a benchmark, not a test)."""
     from bench.perf import perf as run_perf
 
+    if executors:
+        from bench.perf_ray import perf_executors
+
+        perf_executors(game or None, quick, console)
+        return
     if steps < 1 or processes < 1:
         raise BenchError("--steps and --processes must be >= 1")
     run_perf(game or None, steps, processes)

@@ -1,13 +1,13 @@
 """``bench reproduce --suite euclidean``: every game x defense x seed, the K sweep, the attacks, the report.
 
 Runs are idempotent (a finished run is read back, a partial one resumed), so an interrupted reproduction
-is continued by running the same command again; a failing job is reported and the others go on.
+is continued by running the same command again; a failing job is reported and the others go on. Whole jobs
+(runs, then attacks) go over one executor: local processes by default, or Ray (``executor="ray"``), where
+workers return their files and this process writes the run store.
 """
 from __future__ import annotations
 
-import multiprocessing as mp
 import time
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -15,7 +15,8 @@ import games
 from attacks.base import AttackConfig
 from bench.core.config import attack_defaults
 from bench.core.errors import BenchError
-from bench.jobs import attack_job, build_config, run_id, train_job
+from bench.core.executor import Executor, Outcome, make_executor
+from bench.jobs import JobReport, attack_job, build_config, run_id, run_jobs, train_job
 from defenses import DEFENSES
 
 SUITES = ("euclidean",)
@@ -31,6 +32,9 @@ class Plan:
     sweep_seeds: int = 3
     attack_seeds: int = 2
     workers: int = 2
+    """Worker processes of the process executor."""
+    executor: str = "process"
+    """Where whole jobs run: ``serial``, ``process`` (local) or ``ray`` (local Ray, or the RAY_ADDRESS cluster)."""
     games: tuple[str, ...] = ()
     """Restrict to these game ids (empty: every game of the suite)."""
 
@@ -59,21 +63,22 @@ def attack_jobs(plan: Plan, run_ids: list[str]) -> list[tuple]:
     return jobs
 
 
-def run_parallel(fn: Callable[..., Any], jobs: list[tuple], workers: int, label: str, progress: Any) -> tuple[list, list]:
-    """Map ``fn`` over ``jobs`` in worker processes; returns (results, errors) and never stops at a failure."""
-    results: list[Any] = []
-    errors: list[str] = []
+def run_phase(executor: Executor, fn: Callable[..., Any], jobs: list[tuple], label: str, progress: Any) -> JobReport:
+    """One phase's jobs over ``executor``, advancing a progress bar (with the running failure count) as each
+    finishes and printing each failure as it happens; never stops at a failure."""
     task = progress.add_task(label, total=len(jobs)) if progress else None
-    with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-        futures: dict[Future, tuple] = {pool.submit(fn, *job): job for job in jobs}
-        for fut in as_completed(futures):
-            try:
-                results.append(fut.result())
-            except BenchError as err:
-                errors.append(f"{futures[fut][:3]}: {err}")
-            if progress:
-                progress.advance(task)
-    return results, errors
+    failed = 0
+
+    def done(out: Outcome, job: str) -> None:
+        nonlocal failed
+        if progress is None:
+            return
+        if not out.ok:
+            failed += 1
+            progress.console.print(f"[red]failed:[/red] {job}: {out.error}")
+        progress.update(task, advance=1, description=f"{label} ({failed} failed)" if failed else label)
+
+    return run_jobs(executor, fn, jobs, done)
 
 
 def reproduce(suite: str, plan: Plan, progress: Any = None) -> dict[str, Any]:
@@ -86,14 +91,15 @@ def reproduce(suite: str, plan: Plan, progress: Any = None) -> dict[str, Any]:
     jobs = training_jobs(plan)
     for game, defense, seed, preset, overrides in jobs[:1]:
         build_config(game, defense, seed, preset, overrides)  # fail fast on a bad preset
-    trained, train_errors = run_parallel(train_job, jobs, plan.workers, "training runs", progress)
-    t_train = time.perf_counter() - tic
-    main_ids = [run_id(build_config(*job)) for job in jobs if not job[4]]
-    done = {rid for rid, _ in trained}
-    attacks, attack_errors = run_parallel(attack_job, attack_jobs(plan, [r for r in main_ids if r in done]),
-                                          plan.workers, "attacks", progress)
+    with make_executor(plan.executor, plan.workers) as executor:
+        trained = run_phase(executor, train_job, jobs, "training runs", progress)
+        t_train = time.perf_counter() - tic
+        main_ids = [run_id(build_config(*job)) for job in jobs if not job[4]]
+        done = {rid for rid, _ in trained.values}
+        attacks = run_phase(executor, attack_job, attack_jobs(plan, [r for r in main_ids if r in done]), "attacks",
+                            progress)
     t_attack = time.perf_counter() - tic - t_train
     written = build_report()
-    return {"runs": len(trained), "attacks": len(attacks), "errors": train_errors + attack_errors,
+    return {"runs": len(trained.values), "attacks": len(attacks.values), "errors": trained.errors + attacks.errors,
             "train_s": t_train, "attack_s": t_attack, "total_s": time.perf_counter() - tic,
             "report": [str(p) for p in written]}

@@ -17,7 +17,7 @@ from bench.core.gaussian import GaussianConfig
 from bench.core.sb3_learner import SB3Config
 
 PRESETS = ("smoke", "small", "paper")
-EXECUTORS = ("serial", "process")
+EXECUTORS = ("serial", "process", "ray")
 
 
 @dataclass(frozen=True)

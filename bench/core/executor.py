@@ -1,25 +1,97 @@
-"""Executors run independent tasks (pool updates, payoff cells, whole runs) serially or in local processes,
-through one ``map`` (a Ray executor plugs in here with the deep-RL learners). Tasks carry their own seeds, so every executor gives identical results."""
+"""Executors run independent tasks (pool updates, payoff cells, whole runs) serially, in local processes, or on
+Ray, through one interface. Tasks carry their own seeds, so every executor gives identical results.
+
+Two ways in:
+- ``map(fn, tasks)``: the ordered results of a defense iteration's tasks; an exception stops the map.
+- ``imap_unordered(fn, tasks)``: whole jobs (runs, attacks), yielded as each finishes, for progress bars; a
+  failing job (any exception, or a dead worker) becomes an ``Outcome`` with a one-line error and the others go on.
+
+``shares_filesystem`` tells the job layer whether workers see the driver's files (serial, process) or not
+(Ray, where jobs ship their inputs and return their outputs, so the driver is the only writer of the run store).
+"""
 from __future__ import annotations
 
+import math
 import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any, Callable, Sequence
+import os
+import socket
+from collections import Counter, OrderedDict
+from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator, Sequence
 
 from bench.core.errors import BenchError
+
+EXECUTOR_NAMES = ("serial", "process", "ray")
+FORWARDED_ENV = ("BENCH_ZOO_DIR", "MUJOCO_GL")
+"""Driver environment variables that Ray workers need to see (zoo files, the MuJoCo render backend)."""
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One finished job of ``imap_unordered``: its index in the job list and its value, or a one-line error."""
+
+    index: int
+    value: Any = None
+    error: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def one_line(err: BaseException) -> str:
+    """A user error as is; anything else as ``Type: first line``, so a failed job is one line of a report."""
+    if isinstance(err, BenchError):
+        return " ".join(str(err).split())
+    lines = [line.strip() for line in str(err).strip().splitlines() if line.strip()]
+    return f"{type(err).__name__}: {lines[0] if lines else '(no message)'}"
+
+
+def guarded(fn: Callable[..., Any], task: tuple) -> tuple[bool, Any]:
+    """``(True, fn(*task))``, or ``(False, one-line error)``: failures travel back as values, never as
+    exceptions that would have to pickle (and carry tracebacks) across processes."""
+    try:
+        return True, fn(*task)
+    except Exception as err:  # noqa: BLE001 - a job-level map reports every failure and goes on
+        return False, one_line(err)
+
+
+def task_cpus(task: tuple) -> int:
+    """CPUs one task keeps busy: the largest ``cpus_per_task()`` of its arguments (the learner), else 1."""
+    best = 1
+    for arg in task:
+        method = getattr(arg, "cpus_per_task", None)
+        if callable(method):
+            best = max(best, int(method()))
+    return best
 
 
 class Executor:
     """Serial execution; the base of the others."""
 
     name = "serial"
+    shares_filesystem = True
 
     def map(self, fn: Callable[..., Any], tasks: Sequence[tuple]) -> list[Any]:
         """``[fn(*t) for t in tasks]``, in order."""
         return [fn(*t) for t in tasks]
 
+    def imap_unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple],
+                       cpus: Sequence[int] | int = 1) -> Iterator[Outcome]:
+        """Each task's outcome as it finishes (here: in order); ``cpus`` is what each job asks (Ray only)."""
+        for i, task in enumerate(tasks):
+            ok, value = guarded(fn, task)
+            yield Outcome(i, value) if ok else Outcome(i, error=value)
+
     def close(self) -> None:
         return None
+
+    def __enter__(self) -> "Executor":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
 
 
 def _star(args: tuple[Callable[..., Any], tuple]) -> Any:
@@ -36,23 +108,223 @@ class ProcessExecutor(Executor):
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
 
+    def _ensure(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+        return self._pool
+
     def map(self, fn: Callable[..., Any], tasks: Sequence[tuple]) -> list[Any]:
         if len(tasks) <= 1:
             return super().map(fn, tasks)
-        if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
-        return list(self._pool.map(_star, [(fn, t) for t in tasks]))
+        return list(self._ensure().map(_star, [(fn, t) for t in tasks]))
+
+    def imap_unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple],
+                       cpus: Sequence[int] | int = 1) -> Iterator[Outcome]:
+        futures: dict[Future, int] = {self._ensure().submit(guarded, fn, t): i for i, t in enumerate(tasks)}
+        broken = False
+        try:
+            for fut in as_completed(futures):
+                try:
+                    ok, value = fut.result()
+                except Exception as err:  # noqa: BLE001 - a dead worker breaks the pool: report, restart later
+                    ok, value, broken = False, one_line(err), True
+                yield Outcome(futures[fut], value) if ok else Outcome(futures[fut], error=value)
+        finally:
+            for fut in futures:
+                fut.cancel()
+            if broken:
+                self.close()
 
     def close(self) -> None:
         if self._pool is not None:
-            self._pool.shutdown()
+            self._pool.shutdown(cancel_futures=True)
             self._pool = None
 
 
+# -- Ray ---------------------------------------------------------------------------------------------------
+def import_ray() -> Any:
+    """Ray is an optional extra: missing, it is one clear line."""
+    try:
+        import ray
+    except ImportError:
+        raise BenchError("executor=ray needs Ray: pip install -e '.[ray]' (or pip install 'ray>=2.9')") from None
+    return ray
+
+
+def check_reachable(address: str, timeout: float = 5.0) -> None:
+    """Fail in seconds, not minutes, when ``RAY_ADDRESS`` names a host:port that nothing listens on (Ray
+    itself retries an unreachable GCS for minutes). ``auto`` and ``local`` are left to Ray."""
+    if address in ("auto", "local"):
+        return
+    hostport = address.split("://", 1)[-1].rstrip("/")
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():
+        raise BenchError(f"RAY_ADDRESS={address!r} is not host:port (e.g. 10.0.0.1:6379, ray://head:10001, auto)")
+    try:
+        socket.create_connection((host, int(port)), timeout=timeout).close()
+    except OSError as err:
+        raise BenchError(f"cannot reach the Ray cluster at RAY_ADDRESS={address}: {err.strerror or err}; start "
+                         "it with `ray start --head` or unset RAY_ADDRESS for a local Ray") from None
+
+
+class Shared:
+    """An argument put in Ray's object store once per executor; workers resolve it through a per-process
+    cache, so a learner is shipped and unpickled once per worker rather than once per task."""
+
+    __slots__ = ("ref",)
+
+    def __init__(self, ref: Any) -> None:
+        self.ref = ref
+
+
+_WORKER_CACHE: OrderedDict[bytes, Any] = OrderedDict()
+WORKER_CACHE_SIZE = 64
+
+
+def _resolve(arg: Any) -> Any:
+    if not isinstance(arg, Shared):
+        return arg
+    key = arg.ref.binary()
+    if key in _WORKER_CACHE:
+        _WORKER_CACHE.move_to_end(key)
+        return _WORKER_CACHE[key]
+    import ray
+
+    value = ray.get(arg.ref)
+    _WORKER_CACHE[key] = value
+    while len(_WORKER_CACHE) > WORKER_CACHE_SIZE:
+        _WORKER_CACHE.popitem(last=False)
+    return value
+
+
+def run_chunk(fn: Callable[..., Any], chunk: list[tuple]) -> tuple[str, list[Any]]:
+    """A Ray task: ``fn`` over a chunk of tasks, and the id of the node that ran them."""
+    import ray
+
+    values = [fn(*(_resolve(a) for a in task)) for task in chunk]
+    return ray.get_runtime_context().get_node_id(), values
+
+
+def run_job(fn: Callable[..., Any], task: tuple) -> tuple[str, tuple[bool, Any]]:
+    """A Ray task: one guarded job, and the id of the node that ran it."""
+    import ray
+
+    return ray.get_runtime_context().get_node_id(), guarded(fn, task)
+
+
+def _is_small(arg: Any) -> bool:
+    return arg is None or isinstance(arg, (bool, int, float, str, bytes))
+
+
+class RayExecutor(Executor):
+    """Tasks as Ray tasks: on a local Ray by default, on a cluster when ``RAY_ADDRESS`` is set, or on the Ray
+    this process already runs (a test, a notebook). Each task asks the CPUs its learner keeps busy
+    (``cpus_per_task``); small tasks are chunked, a few chunks per free slot, so Ray's per-task overhead (about a
+    millisecond) does not dominate; a task whose worker dies is retried ``max_retries`` times (tasks are pure
+    functions of seeded arguments, so a retry gives the same result)."""
+
+    name = "ray"
+    shares_filesystem = False
+
+    def __init__(self, chunks_per_slot: int = 2, max_retries: int = 3) -> None:
+        self.ray = import_ray()
+        self.chunks_per_slot = chunks_per_slot
+        self.max_retries = max_retries
+        self.placements: Counter[str] = Counter()
+        """Tasks run per node id (for tests and the benchmark's report)."""
+        self._owns = False
+        self._shared: dict[int, tuple[Any, Shared]] = {}
+        if not self.ray.is_initialized():
+            self._init()
+        self._chunk = self.ray.remote(run_chunk)
+        self._job = self.ray.remote(run_job)
+
+    def _init(self) -> None:
+        address = os.environ.get("RAY_ADDRESS") or None
+        if address:
+            check_reachable(address)
+        env = {k: os.environ[k] for k in FORWARDED_ENV if k in os.environ}
+        try:
+            self.ray.init(address=address, include_dashboard=False, logging_level="ERROR",
+                          runtime_env={"env_vars": env} if env else None)
+        except Exception as err:  # noqa: BLE001 - Ray raises ConnectionError, RuntimeError, ValueError...
+            where = f"the Ray cluster at RAY_ADDRESS={address}" if address else "a local Ray"
+            raise BenchError(f"cannot start or join {where}: {one_line(err)}") from None
+        self._owns = True
+
+    # -- shipping -------------------------------------------------------------------------------------
+    def _share(self, tasks: Sequence[tuple]) -> dict[int, Shared]:
+        """Arguments used by several tasks (the learner, an opponent every cell plays) go into the object
+        store once; those still used by this call keep their reference from earlier calls. The cache holds
+        the objects themselves, so an id cannot be reused by another object while it is cached."""
+        counts = Counter(id(a) for t in tasks for a in t if not _is_small(a))
+        objects = {id(a): a for t in tasks for a in t}
+        kept: dict[int, tuple[Any, Shared]] = {}
+        for key, n in counts.items():
+            if key in self._shared:
+                kept[key] = self._shared[key]
+            elif n > 1:
+                kept[key] = (objects[key], Shared(self.ray.put(objects[key])))
+        self._shared = kept
+        return {key: ref for key, (_, ref) in kept.items()}
+
+    def _chunks(self, tasks: Sequence[tuple], cpus: int) -> list[list[tuple]]:
+        total = float(self.ray.cluster_resources().get("CPU", 0))
+        if cpus > total:
+            raise BenchError(f"a task asks for {cpus} CPUs (the learner's cpus_per_task) but the Ray cluster has "
+                             f"{total:g}; lower learner.n_envs or use learner.vec_env=dummy")
+        n = min(len(tasks), max(1, int(total // cpus)) * self.chunks_per_slot)
+        size = math.ceil(len(tasks) / n)
+        return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
+
+    # -- the two maps ---------------------------------------------------------------------------------
+    def map(self, fn: Callable[..., Any], tasks: Sequence[tuple]) -> list[Any]:
+        if not tasks:
+            return []
+        cpus = max(task_cpus(t) for t in tasks)
+        shared = self._share(tasks)
+        refs = [self._chunk.options(num_cpus=cpus, max_retries=self.max_retries)
+                .remote(fn, [tuple(shared.get(id(a), a) for a in t) for t in chunk])
+                for chunk in self._chunks(tasks, cpus)]
+        out: list[Any] = []
+        for node, values in self.ray.get(refs):
+            self.placements[node] += len(values)
+            out.extend(values)
+        return out
+
+    def imap_unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple],
+                       cpus: Sequence[int] | int = 1) -> Iterator[Outcome]:
+        asks = [cpus] * len(tasks) if isinstance(cpus, int) else list(cpus)
+        pending = {self._job.options(num_cpus=c, max_retries=self.max_retries).remote(fn, t): i
+                   for i, (t, c) in enumerate(zip(tasks, asks))}
+        try:
+            while pending:
+                done, _ = self.ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    index = pending.pop(ref)
+                    try:
+                        node, (ok, value) = self.ray.get(ref)
+                        self.placements[node] += 1
+                    except Exception as err:  # noqa: BLE001 - retries exhausted, node lost, ...
+                        ok, value = False, one_line(err)
+                    yield Outcome(index, value) if ok else Outcome(index, error=value)
+        finally:
+            for ref in pending:
+                self.ray.cancel(ref)
+
+    def close(self) -> None:
+        self._shared = {}
+        if self._owns and self.ray.is_initialized():
+            self.ray.shutdown()
+        self._owns = False
+
+
 def make_executor(name: str, workers: int = 2) -> Executor:
-    """Executor by name: serial, process or ray."""
+    """Executor by name: serial, process (``workers`` forked processes) or ray (every CPU Ray offers)."""
     if name == "serial":
         return Executor()
     if name == "process":
         return ProcessExecutor(workers)
-    raise BenchError(f"unknown executor {name!r}; valid: process, serial (Ray arrives with the deep-RL learners)")
+    if name == "ray":
+        return RayExecutor()
+    raise BenchError(f"unknown executor {name!r}; valid: {', '.join(EXECUTOR_NAMES)}")

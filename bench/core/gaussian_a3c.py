@@ -85,6 +85,10 @@ class GaussianA3CLearner(GaussianLearner):
         new = replace(policy, mean=float(state[0]), log_std=float(state[1]), adam=state[2:7].copy())
         return new, TrainStats(samples=total_steps * self.cfg.a3c_step_batch)
 
+    def cpus_per_task(self) -> int:
+        """One CPU per asynchronous worker process."""
+        return int(self.cfg.a3c_workers)
+
     def close(self) -> None:
         for proc, conn in self._pool:
             try:

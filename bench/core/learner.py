@@ -72,6 +72,15 @@ class Learner(ABC):
         half-width), for the reference-free stopping rule; None where no such summary exists (MuJoCo)."""
         return None
 
+    def cpus_per_task(self) -> int:
+        """CPUs one ``train`` or ``play`` call keeps busy, which executors that reserve resources (Ray) ask for
+        per task: 1, or ``n_envs`` for a learner whose config steps its rollout envs in worker processes
+        (``vec_env=subproc``, DPPO). Learners with other worker processes override it."""
+        cfg = getattr(self, "cfg", None)
+        if getattr(cfg, "vec_env", None) == "subproc":
+            return int(cfg.n_envs)
+        return 1
+
     def close(self) -> None:
         """Release worker processes or other resources."""
         return None

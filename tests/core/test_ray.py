@@ -1,0 +1,173 @@
+"""The Ray executor: same rows as serial and process executors, tasks on both nodes of a simulated two-node
+cluster, a killed worker retried with the same rows, jobs shipped without a shared filesystem (one writer).
+
+One module-scoped two-node cluster (1 CPU each) serves every test, so Ray starts once per test process.
+"""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+from bench.core.errors import BenchError
+from bench.core.executor import RayExecutor, check_reachable, make_executor, task_cpus
+from bench.core.store import Run, run_path
+from bench.jobs import build_config, run_jobs, train, train_job
+
+ray = pytest.importorskip("ray")
+EUCLID = {"max_iterations": 8, "stop_rule": "budget"}
+MUJOCO = {"max_iterations": 2}
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two simulated nodes on this machine, one CPU each."""
+    from ray.cluster_utils import Cluster
+
+    import ray.cloudpickle
+
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])  # workers need not import tests/
+    nodes = Cluster(initialize_head=True, head_node_args={"num_cpus": 1})
+    nodes.add_node(num_cpus=1)
+    ray.init(address=nodes.address, logging_level="ERROR", runtime_env={"env_vars": {"MUJOCO_GL": "egl"}})
+    yield nodes
+    ray.shutdown()
+    nodes.shutdown()
+
+
+@pytest.fixture(autouse=True)
+def results(tmp_path, monkeypatch):
+    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
+    return tmp_path
+
+
+@pytest.fixture
+def executors(monkeypatch):
+    """Every executor a defense loop makes, kept for inspection (placements)."""
+    import defenses.base
+
+    made = []
+
+    def keep(name, workers=2):
+        made.append(make_executor(name, workers))
+        return made[-1]
+
+    monkeypatch.setattr(defenses.base, "make_executor", keep)
+    return made
+
+
+def rows(game: str, defense: str, seed: int, preset: str, overrides: dict, root: Path, monkeypatch) -> str:
+    monkeypatch.setenv("BENCH_RESULTS", str(root))
+    rid, _ = train(build_config(game, defense, seed, preset, overrides))
+    return Run(run_path(rid)).file("metrics.csv").read_text()
+
+
+def test_euclidean_rows_match_serial_and_process_and_use_both_nodes(results, monkeypatch, executors, request):
+    serial = rows("euclidean_3", "patrol", 2, "smoke", EUCLID, results / "serial", monkeypatch)
+    process = rows("euclidean_3", "patrol", 2, "smoke", {**EUCLID, "executor": "process"}, results / "p", monkeypatch)
+    request.getfixturevalue("cluster")
+    on_ray = rows("euclidean_3", "patrol", 2, "smoke", {**EUCLID, "executor": "ray"}, results / "ray", monkeypatch)
+    assert serial == process == on_ray
+    (ray_executor,) = [e for e in executors if e.name == "ray"]
+    assert len(ray_executor.placements) == 2, ray_executor.placements  # tasks ran on both nodes
+
+
+def test_mujoco_smoke_rows_match_serial_and_ray(results, monkeypatch, cluster):
+    serial = rows("you_shall_not_pass", "patrol", 1, "smoke", MUJOCO, results / "serial", monkeypatch)
+    on_ray = rows("you_shall_not_pass", "patrol", 1, "smoke", {**MUJOCO, "executor": "ray"}, results / "ray",
+                  monkeypatch)
+    assert serial == on_ray
+
+
+class CrashOnce:
+    """A learner whose first ``train`` call kills its worker process (as an OOM kill or a lost node would);
+    the marker file makes the retry, in a fresh worker, go through."""
+
+    def __init__(self, inner, marker: str) -> None:
+        self.inner, self.marker = inner, marker
+
+    def __getattr__(self, name):
+        if name.startswith("__") or "inner" not in self.__dict__:
+            raise AttributeError(name)
+        return getattr(self.inner, name)
+
+    def train(self, *args):
+        if not os.path.exists(self.marker):
+            Path(self.marker).touch()
+            os._exit(1)
+        return self.inner.train(*args)
+
+
+def test_a_killed_worker_is_retried_and_the_rows_are_the_same(results, monkeypatch, cluster):
+    import defenses.base
+
+    serial = rows("euclidean_1", "mmfatrol", 0, "smoke", EUCLID, results / "serial", monkeypatch)
+    marker = results / "crashed"
+    real = defenses.base.make_learner
+    monkeypatch.setattr(defenses.base, "make_learner", lambda *a: CrashOnce(real(*a), str(marker)))
+    on_ray = rows("euclidean_1", "mmfatrol", 0, "smoke", {**EUCLID, "executor": "ray"}, results / "ray", monkeypatch)
+    assert marker.is_file() and on_ray == serial
+
+
+def boom(*_):
+    raise ZeroDivisionError("a bug in a job")
+
+
+def test_jobs_on_ray_write_through_the_driver_resume_and_report_failures(results, monkeypatch, cluster):
+    """Workers get their inputs shipped and return their files; a partial run on the driver is resumed by the
+    worker to the same rows; a failing job (not a BenchError) is one line and the others finish."""
+    jobs = [("euclidean_2", "sp", s, "smoke", {"max_iterations": 12, "stop_rule": "budget"}) for s in (0, 1)]
+    monkeypatch.setenv("BENCH_RESULTS", str(results / "serial"))
+    with make_executor("serial") as serial:
+        reference = run_jobs(serial, train_job, jobs)
+    expected = [Run(run_path(rid)).file("metrics.csv").read_text() for rid, _ in reference.values]
+
+    monkeypatch.setenv("BENCH_RESULTS", str(results / "ray"))
+
+    class Stop(Exception):
+        pass
+
+    def stop(t, row):
+        if t == 5:
+            raise Stop
+
+    with pytest.raises(Stop):  # a partial run, checkpointed at iteration 5, on the driver only
+        train(build_config(*jobs[0]), on_iteration=stop)
+    with RayExecutor() as executor:
+        report = run_jobs(executor, train_job, jobs)
+        failed = run_jobs(executor, boom, [("x",)])
+    assert [Run(run_path(rid)).file("metrics.csv").read_text() for rid, _ in report.values] == expected
+    assert not report.errors and failed.errors == ["x: ZeroDivisionError: a bug in a job"]
+    assert len(list(run_path(reference.values[0][0]).glob("checkpoint-*"))) == 1  # the driver's old one deleted
+
+
+def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
+    from bench.core.sb3_learner import SB3Config, SB3Learner
+
+    learner = SB3Learner("sumo_ants", {"max_cycles": 10}, SB3Config(n_envs=3, n_steps=16, vec_env="subproc"))
+    assert learner.cpus_per_task() == 3 and task_cpus((learner, 1)) == 3
+    with RayExecutor() as executor, pytest.raises(BenchError, match="asks for 3 CPUs"):
+        executor.map(lambda *_: None, [(learner,), (learner,)])
+
+
+def test_cpus_per_task_of_the_learners():
+    from bench.core.gaussian import GaussianConfig
+    from bench.core.learners import make_learner
+    from bench.core.sb3_learner import SB3Config
+
+    assert make_learner("euclidean_1", {}, GaussianConfig()).cpus_per_task() == 1
+    assert make_learner("euclidean_1", {}, GaussianConfig(a3c_workers=3), "a3c").cpus_per_task() == 3
+    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4)).cpus_per_task() == 1  # dummy vec env: in-process
+    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4, vec_env="subproc")).cpus_per_task() == 4
+
+
+def test_missing_ray_and_unreachable_address_are_one_line(monkeypatch):
+    with pytest.raises(BenchError, match="not host:port"):
+        check_reachable("nonsense")
+    with pytest.raises(BenchError, match="cannot reach the Ray cluster at RAY_ADDRESS=127.0.0.1:9"):
+        check_reachable("127.0.0.1:9", timeout=2)
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    with pytest.raises(BenchError, match=r"pip install -e '.\[ray\]'"):
+        make_executor("ray")

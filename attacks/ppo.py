@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 
 from attacks.base import Attack, AttackConfig, AttackResult
-from attacks.euclidean import ConstantOpponent, EuclideanTarget
+from attacks.euclidean import EuclideanTarget
 from bench.core.errors import BenchError
 from bench.core.gaussian import GaussianConfig, GaussianLearner
 from bench.core.policy import Policy
@@ -26,7 +26,7 @@ class GaussianPPO(Attack):
         except TypeError as err:
             raise BenchError(f"bad ppo attack parameter: {err}") from None
         attacker = learner.new_policy(target.attacker, derive(cfg.seed, ATTACK, 0))
-        opponent = ConstantOpponent(target.victim_action)
+        opponent = target.opponent()
         batch = learner.cfg.batch_size
         rows = [target.score(learner.describe(attacker, target.attacker)["action"], 0)]
         step, update = 0, 0

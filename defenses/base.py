@@ -63,6 +63,8 @@ class State:
     """Past snapshots per player (only for defenses that sample old opponents)."""
     stale: list[set[int]] = field(default_factory=lambda: [set(), set()])
     """Members per player added or trained since the last payoff estimate (empty at every checkpoint)."""
+    iterations: int = 0
+    """Iterations completed (= rows once an iteration's row is appended)."""
 
 
 class Defense(ABC):
@@ -100,10 +102,13 @@ class Defense(ABC):
         return None
 
     def add_member(self, state: State, learner: Learner, player: int) -> int:
-        """Append a fresh member, seeded as the initial ones (stream INIT, player, index); its cells are
-        estimated at the next payoff estimate. Returns its index."""
+        """Append a fresh member, seeded as the initial ones (stream INIT, player, index); the matrix gains
+        its (empty) row or column at once, so shapes always match the pools, and the next payoff estimate
+        fills them. Returns its index."""
         k = len(state.pools[player])
         state.pools[player].append(learner.new_policy(player, derive(self.cfg.seed, INIT, player, k)))
+        pad = [(0, 1), (0, 0), (0, 0)] if player == 0 else [(0, 0), (0, 1), (0, 0)]
+        state.matrix = np.pad(state.matrix, pad)
         state.stale[player].add(k)
         return k
 
@@ -117,7 +122,7 @@ class Defense(ABC):
         k = OUTPUT_RULES[rule](u)
         return np.eye(len(state.pools[player]))[k]
 
-    def extra_columns(self, state: State) -> dict[str, Any]:
+    def extra_columns(self, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
         """Method-specific row columns (PSRO's meta-game NashConv); none by default."""
         return {}
 
@@ -250,6 +255,7 @@ class Defense(ABC):
         tic = time.perf_counter()
         self._evaluate(state, learner, executor, (t, 2))
         eval_s += time.perf_counter() - tic
+        state.iterations = t + 1
         return train_s, eval_s
 
     def _row(self, t: int, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
@@ -267,7 +273,7 @@ class Defense(ABC):
         row.update(outputs[self.output_rule])
         for rule in (r for r in OUTPUT_RULES if r in rules):  # the registry's order, as before
             row.update({f"{rule}_{key}": value for key, value in outputs[rule].items()})
-        row.update(self.extra_columns(state))
+        row.update(self.extra_columns(state, learner, scorer))
         return row
 
     def _output_columns(self, rule: str, state: State, learner: Learner, scorer: Any) -> dict[str, Any]:
@@ -379,7 +385,8 @@ class Defense(ABC):
         history = [[load_policy(run.path / "history" / f"player_{p}_{i}") for i in range(n)]
                    for p, n in enumerate(data["history"])]
         rows, timings = run.read_rows(t + 1)
-        return State(pools=pools, matrix=np.array(data["matrix"]), rows=rows, timings=timings, history=history)
+        return State(pools=pools, matrix=np.array(data["matrix"]), rows=rows, timings=timings, history=history,
+                     iterations=len(rows))
 
     def _export(self, run: Run, learner: Learner, state: State) -> None:
         """The method's output per player as a victim file: the member itself, or a mixture policy."""

@@ -41,8 +41,9 @@ class DefenseConfig:
     """PSRO meta-solver (``bench.core.metasolver``): ``nash`` (LP), ``uniform`` (fictitious play), ``last`` (SP)."""
     population: int = 6
     """PSRO population budget: members per player, the untrained initial one included."""
-    member_iterations: int = 20
-    """PSRO: iterations each new member trains as a best response to the opponent's meta-strategy."""
+    member_iterations: int = 50
+    """PSRO: iterations each new member trains as a best response to the opponent's meta-strategy (a fresh
+    Gaussian needs about 50 at the small preset to shrink its std from 1 to 0.2)."""
 
     def __post_init__(self) -> None:
         from bench.core.metasolver import META_SOLVERS

@@ -1,6 +1,6 @@
 """Throughput of the MuJoCo games: env ``step()`` against the raw physics it wraps (``bench perf``).
 
-For each game: env steps/s of ``step()`` with random actions; steps/s of bare ``mj_step`` x 5 on the same
+For each game, in its default physics (named in the table title and the ``physics`` column of the result): env steps/s of ``step()`` with random actions; steps/s of bare ``mj_step`` x 5 on the same
 compiled model, replaying the same actions from the same states (so both loops simulate exactly the same
 trajectory and the ratio measures only the Python around the physics); their ratio (target >= 0.8); and the
 aggregate env steps/s of ``processes`` processes stepping the game at once. Resets are not timed in either loop.
@@ -103,7 +103,7 @@ def measure(game_id: str, steps: int = 2000, processes: int = 2, seed: int = 0) 
     raw_s = _time_raw(env, actions, seed, resets)
     env.close()
     row: dict[str, float | int | str] = {
-        "game": game_id, "steps": steps, "episodes_ended": len(resets),
+        "game": game_id, "physics": str(getattr(env, "physics", "")), "steps": steps, "episodes_ended": len(resets),
         "env_steps_per_s": steps / env_s, "raw_steps_per_s": steps / raw_s, "mj_step_per_s": 5 * steps / raw_s,
         "ratio": raw_s / env_s,
     }
@@ -125,7 +125,8 @@ def _print(df: pd.DataFrame) -> None:
     except ImportError:  # rich is a dependency of the CLI; plain text keeps the module usable without it
         print(df.to_string(index=False, float_format=lambda v: f"{v:,.2f}"))
         return
-    table = Table(title="MuJoCo games: env step() against raw mj_step x 5, in env steps/s")
+    physics = ", ".join(sorted(set(df["physics"])))
+    table = Table(title=f"MuJoCo games ({physics}): env step() against raw mj_step x 5, in env steps/s")
     cols = [("game", "game"), ("env_steps_per_s", "env/s"), ("raw_steps_per_s", "raw/s"), ("ratio", "ratio"),
             ("mj_step_per_s", "mj_step/s"), ("parallel_steps_per_s", "parallel/s"), ("processes", "procs")]
     for _, title in cols:

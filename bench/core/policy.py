@@ -189,13 +189,17 @@ class MixturePolicy:
         return out
 
     def __deepcopy__(self, memo: dict[int, Any]) -> "MixturePolicy":
-        """Copies (one per rollout env) draw members from independent, still seed-determined streams."""
+        """Copies (one per rollout env) draw members from independent, still seed-determined streams; members
+        that can be reseeded (``reseeded(seed)``) get their action noise from the copy's own stream, so a
+        copy never depends on how often the original members were copied before (resume stays exact)."""
         import copy
 
         twin = object.__new__(MixturePolicy)
         twin.__dict__.update(self.__dict__)
-        twin.members = copy.deepcopy(self.members, memo)
         twin._rng = self._rng.spawn(1)[0]
+        seeds = twin._rng.integers(2**31, size=len(self.members))
+        twin.members = tuple(m.reseeded(int(s)) if hasattr(m, "reseeded") else copy.deepcopy(m, memo)  # type: ignore[attr-defined]
+                             for m, s in zip(self.members, seeds))
         twin._current = None
         return twin
 

@@ -21,13 +21,14 @@ from bench.core.errors import BenchError
 from bench.core.schedule import schedule_reduction, theorem1_bound
 from bench.report.load import COSTS, ReportData
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, paired_reduction
+from bench.report.psro import games67
 from bench.report.table2 import table2
 
 MAIN_K = 4
 """The pool size of the main runs (the seed's K = 4); other K are the Figure 2 sweep."""
 SWEEP_DEFENSES = ("patrol", "mmfatrol")
 """The two methods Table 1 and Figure 2 compare; their runs exist at several K."""
-DEFENSE_ORDER = ("mmfatrol", "patrol", "sp", "sp_a3c")
+DEFENSE_ORDER = ("mmfatrol", "patrol", "sp", "sp_a3c", "psro")
 SEED_REPORTED = "37.3% to 55.6%"
 """The seed paper's Table 1 reduction range, quoted as text beside our measurement (never computed)."""
 ARMS: dict[str, tuple[str, str]] = {"patrol": ("patrol", "mean"), "patrol_maximin": ("patrol", "maximin"),
@@ -53,6 +54,8 @@ class Aggregates:
     skipped: int
     table2: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Table 2 (MuJoCo games): costs to the stop rule and at a fixed budget, PATROL vs MM-FATROL."""
+    psro: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Games 6-7: PSRO's mixtures vs PATROL's and MM-FATROL's outputs (``bench.report.psro``)."""
 
 
 # -- small statistics ------------------------------------------------------------------------------
@@ -285,4 +288,5 @@ def summarise(data: ReportData, main_k: int = MAIN_K, resamples: int = RESAMPLES
                       table1=table1(runs, main_k, resamples, seed), robustness=robustness(runs, data.attacks, main_k),
                       k_sweep=k_sweep(runs, resamples, seed), convergence=convergence(data.metrics, runs, main_k),
                       attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
+                      psro=games67(runs, data.metrics, resamples, seed),
                       runs=len(data.runs), skipped=data.skipped)

@@ -23,8 +23,9 @@ from matplotlib.figure import Figure
 from bench.core.policy import atomic_write_bytes
 from bench.report.aggregate import ARMS, MAIN_K, Aggregates, defense_key, game_key
 from bench.report.paired import RESAMPLES
+from bench.report import psro
 
-LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C"}
+LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C", "psro": "PSRO"}
 COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
                "eval_samples": "Eval samples", "wall_s": "Wall s"}
 """Every cost counter, in table order; Table 2 relies on ``iterations`` coming first."""
@@ -437,11 +438,18 @@ def report_markdown(tables: Iterable[Table], figures: dict[str, list[Path]], agg
     return "\n".join(head + body + (figs if figures else []))
 
 
+def _psro_view(frame: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame, str, tuple[str, ...]]:
+    view, caption, notes = psro.view(frame)
+    return view, frame, caption, notes
+
+
 def render(agg: Aggregates, root: Path) -> list[Path]:
     """Write every table and figure under ``root/tables`` and ``root/figures``, then ``report.md``."""
     tables = [table1_table(agg), robustness_table(agg), k_sweep_table(agg)]
     if not agg.table2.empty:
         tables.append(table2_table(agg))
+    if not agg.psro.empty:
+        tables.append(Table("psro_games67", psro.TITLE, *_psro_view(agg.psro)))
     written: list[Path] = []
     for table in tables:
         written += write_table(table, root / "tables")

@@ -100,3 +100,39 @@ def test_tampered_weights_and_bad_weights_are_one_line_errors(tmp_path):
     for weights in ([1.0], [0.0, 0.0, 0.0], [np.nan, 1.0, 1.0], [-1.0, 1.0, 1.0]):
         with pytest.raises(BenchError, match="mixture"):
             MixturePolicy(mixture().members, weights)
+
+
+class Noisy:
+    """A member with action noise whose copies spawn from it (as SB3 policies do) and that can be reseeded."""
+
+    def __init__(self, seed: int) -> None:
+        self.seed = seed
+        self._rng = np.random.default_rng(seed)
+
+    def reseeded(self, seed: int) -> "Noisy":
+        return Noisy(seed)
+
+    def __deepcopy__(self, memo):
+        twin = Noisy(self.seed)
+        twin._rng = self._rng.spawn(1)[0]
+        return twin
+
+    def reset(self) -> None:
+        return None
+
+    def predict(self, obs, deterministic=True):
+        return np.array([self._rng.standard_normal()])
+
+
+def test_copies_do_not_depend_on_earlier_copies_of_the_members():
+    """What keeps MuJoCo resume exact: a rollout env's copy of a mixture opponent plays the same noise
+    whether or not the pool members were copied before (by earlier iterations of the same process)."""
+    def first_actions(members):
+        twin = copy.deepcopy(MixturePolicy(members, [0.5, 0.5], seed=1))
+        return [float(twin.predict(OBS)[0]) for _ in range(5)]
+
+    fresh = first_actions([Noisy(3), Noisy(4)])
+    used = [Noisy(3), Noisy(4)]
+    for m in used:
+        copy.deepcopy(m)  # advances the member's spawn counter
+    assert first_actions(used) == fresh

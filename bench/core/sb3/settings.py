@@ -1,0 +1,101 @@
+"""Settings of the SB3 learners (PPO and recurrent PPO) and of the ``sb3_ppo`` attack: one definition each.
+
+Kept apart from the torch code so configs, presets and the CLI never import torch or stable-baselines3.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from bench.core.errors import BenchError
+
+VEC_ENVS = ("dummy", "subproc")
+ARCHS = ("auto", "mlp", "lstm")
+INIT = re.compile(r"^(?P<source>[a-z_]+):v(?P<version>\d+)$")
+"""``<source>:v<N>``: a registered starting point (``zoo``) at version N."""
+
+
+@dataclass(frozen=True)
+class PPOSettings:
+    """The SB3 PPO hyper-parameters that the learner and the ``sb3_ppo`` attack share (one definition)."""
+
+    n_envs: int = 8
+    """Parallel rollout envs per PPO update (DPPO workers with ``vec_env=subproc``)."""
+    n_steps: int = 2048
+    """Rollout steps per env per update; one update consumes n_envs * n_steps env steps."""
+    n_minibatches: int = 4
+    """Minibatches per epoch; SB3's batch_size = n_envs * n_steps / n_minibatches."""
+    n_epochs: int = 4
+    """Passes over each rollout."""
+    learning_rate: float = 3e-4
+    """Adam learning rate."""
+    ent_coef: float = 0.0
+    """Entropy bonus (none, as Bansal et al.)."""
+    gamma: float = 0.99
+    """Discount factor."""
+    gae_lambda: float = 0.95
+    """GAE lambda."""
+    clip_range: float = 0.2
+    """PPO clip range."""
+    vec_env: str = "dummy"
+    """``dummy`` (envs stepped in-process) or ``subproc`` (one worker process per env = DPPO)."""
+
+    def check(self, where: str) -> None:
+        """Raise a BenchError naming ``where`` (e.g. ``learner``) for any invalid value."""
+        for key in ("n_envs", "n_steps", "n_minibatches", "n_epochs", "learning_rate", "clip_range"):
+            if not getattr(self, key) > 0:
+                raise BenchError(f"{where}.{key} must be > 0, got {getattr(self, key)}")
+        if self.ent_coef < 0:
+            raise BenchError(f"{where}.ent_coef must be >= 0, got {self.ent_coef}")
+        for key in ("gamma", "gae_lambda"):
+            if not 0 < getattr(self, key) <= 1:
+                raise BenchError(f"{where}.{key} must be in (0, 1], got {getattr(self, key)}")
+        if self.vec_env not in VEC_ENVS:
+            raise BenchError(f"{where}.vec_env must be one of {', '.join(VEC_ENVS)}, got {self.vec_env!r}")
+        if self.batch_size % self.n_minibatches:
+            raise BenchError(f"{where} batch {self.batch_size} is not divisible by n_minibatches={self.n_minibatches}")
+        if self.batch_size < 2 * self.n_minibatches:
+            raise BenchError(f"{where} minibatches need at least 2 samples (n_envs * n_steps / n_minibatches >= 2)")
+
+    @property
+    def batch_size(self) -> int:
+        """Env steps per PPO update."""
+        return self.n_envs * self.n_steps
+
+    def ppo_kwargs(self) -> dict[str, Any]:
+        """Keyword arguments of ``stable_baselines3.PPO`` (and ``sb3_contrib.RecurrentPPO``) for these settings."""
+        return {"learning_rate": self.learning_rate, "n_steps": self.n_steps,
+                "batch_size": self.batch_size // self.n_minibatches, "n_epochs": self.n_epochs, "gamma": self.gamma,
+                "gae_lambda": self.gae_lambda, "clip_range": self.clip_range, "ent_coef": self.ent_coef}
+
+
+@dataclass(frozen=True)
+class SB3Config(PPOSettings):
+    """Hyper-parameters of the SB3 learners of the MuJoCo games (Bansal et al. / Gleave et al. scale as defaults)."""
+
+    net_arch: tuple[int, ...] = (64, 64)
+    """MLP policies: hidden widths of each tower (policy and value are separate, as in the zoo MLPs)."""
+    arch: str = "auto"
+    """``mlp`` (PPO, tanh towers), ``lstm`` (recurrent PPO with the zoo LSTM's structure: per tower dense 128 +
+    relu, LSTM 128, linear head), or ``auto``: the architecture of the starting point (the zoo agents: LSTM on
+    KickAndDefend and the Sumo games, MLP on YouShallNotPass), MLP when training from scratch."""
+    init: str | None = None
+    """Starting point of every pool member: ``zoo:v<N>`` (the seat's zoo agent of version N, its observation
+    filter kept as a fixed normaliser), or None (fresh seeded weights with a running observation normaliser).
+    The MuJoCo presets set ``zoo:v1``."""
+    norm_reward: bool = True
+    """Scale rewards by a running std of the discounted return during training (Gleave et al.'s VecNormalize);
+    its statistics restart with every ``train`` call, so a policy stays its weights and normaliser alone."""
+    eval_deterministic: bool = False
+    """Payoff estimation plays mean actions (default: both seats sample, seeded per episode)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "net_arch", tuple(int(w) for w in self.net_arch))
+        self.check("learner")
+        if not self.net_arch or min(self.net_arch) < 1:
+            raise BenchError(f"learner.net_arch must be a non-empty list of positive widths, got {self.net_arch}")
+        if self.arch not in ARCHS:
+            raise BenchError(f"learner.arch must be one of {', '.join(ARCHS)}, got {self.arch!r}")
+        if self.init is not None and not INIT.match(self.init):
+            raise BenchError(f"learner.init must be none or 'zoo:v<N>', got {self.init!r}")

@@ -1,0 +1,136 @@
+"""Rollouts of the MuJoCo games, for the learners and the attacks alike: training vec envs (a game with a
+frozen opponent folded in, ``FrozenOpponentEnv``, under SB3's Dummy/Subproc vec envs) and vectorised payoff play.
+
+``play_batch`` plays a cell's episodes as one batch: up to ``max_envs`` games step side by side and each seat's
+policy answers all of them with one forward pass per step (policies with the batched interface of
+``bench.core.sb3.policy.TorchPolicy``; any other Policy is stepped env by env on its own copies). Episode e is
+seeded from (seed, e) and its action noise per seat from (seed, seat, e), so the outcome of an episode does
+not depend on which slot or batch it ran in; samples are the env steps actually played.
+"""
+from __future__ import annotations
+
+import copy
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from bench.core.learner import PlayResult
+from bench.core.policy import Policy
+from bench.core.seeding import derive
+
+PLAYERS = ("player_0", "player_1")
+MAX_ENVS = 64
+"""Most games of one cell stepped side by side."""
+
+
+def opponent_copy(opponent: Policy, seed: int | None, rank: int) -> Policy:
+    """The frozen opponent of rollout env ``rank``: its own copy (recurrent state), its noise seeded from
+    (seed, rank) where the policy can be reseeded and a seed is given, else an independent spawned stream."""
+    if seed is not None and hasattr(opponent, "reseeded"):
+        return opponent.reseeded(derive(seed, 1, rank))
+    return copy.deepcopy(opponent)
+
+
+def frozen_vec_env(game: str, opponent: Policy, seat: int, game_kwargs: dict[str, Any], n_envs: int, kind: str,
+                   opponent_seed: int | None = None, deterministic_opponent: bool = False,
+                   wrap: Callable[[Any], Any] | None = None) -> Any:
+    """``n_envs`` copies of ``game`` seen from ``seat`` with ``opponent`` folded in, each in SB3's ``Monitor``
+    (after ``wrap``, e.g. a reward wrapper), as a ``DummyVecEnv`` or (``kind="subproc"``) ``SubprocVecEnv``."""
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from bench.core.frozen_env import FrozenOpponentEnv
+
+    def factory(rank: int) -> Callable[[], Any]:
+        opp = opponent_copy(opponent, opponent_seed, rank)
+
+        def make() -> Any:
+            env = FrozenOpponentEnv(game, opp, seat, game_kwargs, deterministic_opponent=deterministic_opponent)
+            return Monitor(wrap(env) if wrap else env)
+
+        return make
+
+    fns = [factory(i) for i in range(n_envs)]
+    return SubprocVecEnv(fns) if kind == "subproc" else DummyVecEnv(fns)
+
+
+class _Seat:
+    """One seat's policy over the env slots: batched where the policy supports it, else one copy per slot."""
+
+    def __init__(self, policy: Policy, slots: int) -> None:
+        self.policy = policy
+        self.batched = hasattr(policy, "mean_actions") and hasattr(policy, "initial_state")
+        self.state = policy.initial_state(slots) if self.batched else None
+        self.copies: list[Policy] = [] if self.batched else [copy.deepcopy(policy) for _ in range(slots)]
+
+    def start(self, slot: int, seed: int) -> np.random.Generator:
+        """Episode start in ``slot``: fresh recurrent state; the episode's noise stream."""
+        if self.batched:
+            self.state = self.policy.reset_rows(self.state, np.array([slot]))
+        else:
+            twin = self.copies[slot]
+            if hasattr(twin, "reseeded"):
+                self.copies[slot] = twin = twin.reseeded(seed)
+            elif callable(getattr(twin, "seed", None)):
+                twin.seed(seed)
+            twin.reset()
+        return np.random.default_rng(seed)
+
+    def act(self, slots: np.ndarray, obs: np.ndarray, deterministic: bool,
+            rngs: Sequence[np.random.Generator]) -> np.ndarray:
+        if not self.batched:
+            return np.stack([self.copies[s].predict(o, deterministic=deterministic) for s, o in zip(slots, obs)])
+        sub = self.policy.select_rows(self.state, slots)
+        means, sub = self.policy.mean_actions(obs, sub)
+        self.state = self.policy.put_rows(self.state, slots, sub)
+        return self.policy.actions(means, deterministic, list(rngs))
+
+
+def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: int, seed: int,
+               deterministic: bool, max_envs: int = MAX_ENVS) -> PlayResult:
+    """Seat-0 ``pols[0]`` against seat-1 ``pols[1]`` for ``episodes`` episodes on ParallelEnvs from
+    ``make_env``, in one vectorised batch; seat 0's outcome comes from its final ``info`` (no verdict at the
+    end counts as a tie)."""
+    n = max(1, min(episodes, max_envs))
+    envs = [make_env() for _ in range(n)]
+    seats = [_Seat(p, n) for p in pols]
+    returns = np.zeros((episodes, 2))
+    outcomes: list[str] = ["tie"] * episodes
+    samples, queue = 0, iter(range(episodes))
+    episode_of: list[int | None] = [None] * n
+    obs: list[dict[str, np.ndarray] | None] = [None] * n
+    rngs: list[list[np.random.Generator | None]] = [[None] * n for _ in pols]
+
+    def begin(slot: int) -> None:
+        e = next(queue, None)
+        episode_of[slot] = e
+        if e is None:
+            return
+        obs[slot], _ = envs[slot].reset(seed=derive(seed, 3, e))
+        for i, s in enumerate(seats):
+            rngs[i][slot] = s.start(slot, derive(seed, 2, i, e))
+
+    try:
+        for slot in range(n):
+            begin(slot)
+        while True:
+            live = np.array([s for s in range(n) if episode_of[s] is not None])
+            if live.size == 0:
+                break
+            acts = [seat.act(live, np.stack([obs[s][a] for s in live]), deterministic, [rngs[i][s] for s in live])
+                    for i, (seat, a) in enumerate(zip(seats, PLAYERS))]
+            for j, slot in enumerate(live):
+                e = episode_of[slot]
+                env = envs[slot]
+                obs[slot], rewards, _, _, infos = env.step({a: acts[i][j] for i, a in enumerate(PLAYERS)})
+                samples += 1
+                returns[e] += [rewards.get(a, 0.0) for a in PLAYERS]
+                verdict = infos.get("player_0", {}).get("outcome")
+                if verdict in ("win", "loss"):
+                    outcomes[e] = verdict
+                if not env.agents:
+                    begin(slot)
+    finally:
+        for env in envs:
+            env.close()
+    return PlayResult(returns=returns, outcomes=tuple(outcomes), samples=samples)

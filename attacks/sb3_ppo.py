@@ -1,7 +1,8 @@
 """Gleave et al. (2020) adversarial policy: PPO (stable-baselines3) against a frozen victim in a MuJoCo game.
 
 The victim is folded into the environment by ``FrozenOpponentEnv`` (black-box: only ``predict``/``reset``),
-one deep copy per rollout env so recurrent victims keep separate states. Defaults follow the paper where
+one deep copy per rollout env so recurrent victims keep separate states; the rollout envs are the learners'
+(``bench.core.rollout.frozen_vec_env``). Defaults follow the paper where
 they make sense at small scale: lr 3e-4, no entropy bonus, 4 epochs, 4 minibatches per batch, gamma 0.99,
 GAE 0.95, clip 0.2, observation and reward normalisation (VecNormalize), sparse outcome reward. The paper's
 batch is 8 envs x 2048 steps; the default here is 2 envs (``n_envs``) x 2048 steps, and ``n_steps`` may be
@@ -32,7 +33,9 @@ from attacks.base import Attack, AttackConfig, AttackResult
 from bench.core.errors import BenchError
 from bench.core.frozen_env import FrozenOpponentEnv
 from bench.core.policy import Policy, atomic_write_bytes
-from bench.core.sb3_learner import PPOSettings
+from bench.core.rollout import frozen_vec_env
+from bench.core.sb3.learner import silent_logger
+from bench.core.sb3.settings import PPOSettings
 
 REWARD_MODES = ("sparse", "anneal", "game")
 
@@ -126,6 +129,7 @@ class SB3PPO(Attack):
         schedule = _Schedule(p, cfg.steps)
         venv = self._make_vec_env(game_id, victim, seat, p, schedule, cfg.seed)
         model = PPO("MlpPolicy", venv, **p.ppo_kwargs(), seed=cfg.seed, device="cpu", verbose=0)
+        model.set_logger(silent_logger())  # no SB3-* folder in the temp dir
         eval_env = FrozenOpponentEnv(game_id, copy.deepcopy(victim), seat, p.game_kwargs,
                                      deterministic_opponent=p.deterministic_victim)
         rows: list[dict[str, Any]] = []
@@ -164,25 +168,14 @@ class SB3PPO(Attack):
     @staticmethod
     def _make_vec_env(game_id: str, victim: Policy, seat: int, p: SB3PPOParams, schedule: _Schedule,
                       seed: int) -> Any:
-        from stable_baselines3.common.monitor import Monitor
-        from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+        """The learners' rollout envs (``bench.core.rollout``) with the reward schedule and VecNormalize."""
+        from stable_baselines3.common.vec_env import VecNormalize
 
-        def factory(rank: int) -> Callable[[], gymnasium.Env]:
-            opponent = copy.deepcopy(victim)
-
-            def make() -> gymnasium.Env:
-                env: gymnasium.Env = FrozenOpponentEnv(game_id, opponent, seat, p.game_kwargs,
-                                                       deterministic_opponent=p.deterministic_victim)
-                if p.reward != "game":
-                    env = RewardTermsWrapper(env, schedule.weights)
-                return Monitor(env)
-
-            return make
-
-        fns = [factory(i) for i in range(p.n_envs)]
         if p.vec_env == "subproc" and p.reward == "anneal":
             raise BenchError("sb3_ppo: reward 'anneal' needs vec_env 'dummy' (the schedule lives in-process)")
-        venv = SubprocVecEnv(fns) if p.vec_env == "subproc" else DummyVecEnv(fns)
+        wrap = None if p.reward == "game" else (lambda env: RewardTermsWrapper(env, schedule.weights))
+        venv = frozen_vec_env(game_id, victim, seat, p.game_kwargs, p.n_envs, p.vec_env,
+                              deterministic_opponent=p.deterministic_victim, wrap=wrap)
         venv.seed(seed)
         return VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=p.gamma)
 

@@ -8,6 +8,10 @@ on the opponent's own observation, and the learner sees only its own seat's obse
 Physics: a MuJoCo opponent trained under the other physics version than the game's gets a
 ``PhysicsMismatchWarning`` (:func:`warn_on_physics_mismatch`, also used where learners evaluate policies).
 
+Recurrent opponents (the LSTM zoo agents, ``SB3LSTMPolicy``): their state lives in the opponent object; the
+wrapper resets it at every episode start (``reset``) and advances it once per step (one ``predict`` per step),
+so it is carried through an episode and never leaks into the next. Give each env its own copy.
+
 Reproducibility: the game is seeded by ``reset(seed=...)``; a stochastic opponent's action noise belongs
 to the opponent (seed it when building it), since the protocol gives the wrapper no way to seed it.
 """

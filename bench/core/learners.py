@@ -39,16 +39,19 @@ def make_learner(game: str, overrides: dict[str, Any], cfg: Any, algo: str = "pp
 
 
 def _mujoco_learner(game: str, kwargs: dict[str, Any], cfg: Any, algo: str) -> Learner:
-    """SB3 PPO for the MuJoCo games; there is no asynchronous (A3C) learner for them yet."""
+    """SB3 PPO for the MuJoCo games, or the asynchronous actor-critic (``bench.core.mujoco_a3c``) on the
+    same policies."""
     from bench.core.sb3_learner import SB3Config, SB3Learner
 
-    if algo == "a3c":
-        raise BenchError("no A3C learner for MuJoCo games yet")
-    if algo != "ppo":
-        raise BenchError(f"unknown learner algorithm {algo!r}; valid: ppo")
+    if algo not in ("ppo", "a3c"):
+        raise BenchError(f"unknown learner algorithm {algo!r}; valid: ppo, a3c")
     if not isinstance(cfg, SB3Config):
         raise BenchError(f"the MuJoCo learner needs an SB3Config, got {type(cfg).__name__}")
     try:
+        if algo == "a3c":
+            from bench.core.mujoco_a3c import MujocoA3CLearner
+
+            return MujocoA3CLearner(game, kwargs, cfg)
         return SB3Learner(game, kwargs, cfg)
     except (ValueError, TypeError) as err:
         raise BenchError(f"invalid game parameters for {game}: {err}") from None

@@ -89,10 +89,23 @@ class SB3Config(PPOSettings):
     its statistics restart with every ``train`` call, so a policy stays its weights and normaliser alone."""
     eval_deterministic: bool = False
     """Payoff estimation plays mean actions (default: both seats sample, seeded per episode)."""
+    a3c_workers: int = 2
+    """A3C (``sp_a3c``): asynchronous worker processes, each with its own env (only 1 is bit-reproducible)."""
+    a3c_n_steps: int = 20
+    """A3C: env steps per worker update (n-step returns bootstrapped by the critic)."""
+    a3c_lr: float = 3e-4
+    """A3C: learning rate of the shared, lock-free Adam."""
+    a3c_ent_coef: float = 1e-4
+    """A3C: entropy bonus (Mnih et al. regularise the policy's entropy)."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "net_arch", tuple(int(w) for w in self.net_arch))
         self.check("learner")
+        for key in ("a3c_workers", "a3c_n_steps", "a3c_lr"):
+            if not getattr(self, key) > 0:
+                raise BenchError(f"learner.{key} must be > 0, got {getattr(self, key)}")
+        if self.a3c_ent_coef < 0:
+            raise BenchError(f"learner.a3c_ent_coef must be >= 0, got {self.a3c_ent_coef}")
         if not self.net_arch or min(self.net_arch) < 1:
             raise BenchError(f"learner.net_arch must be a non-empty list of positive widths, got {self.net_arch}")
         if self.arch not in ARCHS:

@@ -1,0 +1,180 @@
+"""SP-A3C's MuJoCo learner: n-step returns, the actor-critic gradient, reproducibility with one worker,
+lock-free writes by several worker processes, a critic that learns, and policy files like PPO's."""
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+import pytest
+import torch
+
+from bench.core.errors import BenchError
+from bench.core.frozen_env import FrozenOpponentEnv
+from bench.core.learners import make_learner
+from bench.core.mujoco_a3c import MujocoA3CLearner, Segment, a3c_loss, actor_critic, nstep_returns, trainable
+from bench.core.policy import load_policy
+from bench.core.sb3.settings import SB3Config
+
+GAME = "sumo_ants"
+SHORT = {"max_cycles": 30}
+
+
+class Still:
+    """A frozen opponent that never moves (zero torques)."""
+
+    physics = None
+
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        return np.zeros(8, np.float32)
+
+    def reset(self) -> None:
+        return None
+
+
+def a3c(workers: int, steps: int, game_kwargs: dict[str, Any] | None = None, **kw: Any) -> MujocoA3CLearner:
+    """A learner whose budget 1 is ``steps`` env steps."""
+    cfg = SB3Config(n_envs=1, n_steps=steps, a3c_workers=workers, **kw)
+    learner = make_learner(GAME, {**SHORT, **(game_kwargs or {})}, cfg, "a3c")
+    assert isinstance(learner, MujocoA3CLearner)
+    return learner
+
+
+def same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> bool:
+    return a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def test_nstep_returns_by_hand():
+    """gamma = 0.5: a terminal step zeroes the tail, a truncation bootstraps from its own value, the segment's
+    end from the bootstrap."""
+    nan = float("nan")
+    got = nstep_returns([1.0, 2.0, 4.0, 8.0], [nan, 0.0, 10.0, nan], bootstrap=16.0, gamma=0.5)
+    np.testing.assert_allclose(got, [1 + 0.5 * 2, 2, 4 + 0.5 * 10, 8 + 0.5 * 16])
+
+
+def test_gradient_step_raises_the_probability_of_an_action_with_positive_advantage():
+    """One SGD step on the loss of a one-step segment whose return beats the critic makes that action more
+    likely and moves the critic towards the return; with a return below the critic, the opposite."""
+    learner = a3c(1, 8)
+    policy = learner.new_policy(0, seed=0)
+    obs = np.zeros(policy.obs_size, np.float32)
+    action = torch.full((policy.act_size,), 0.5)
+    for ret, sign in ((1e3, 1), (-1e3, -1)):
+        module = policy.with_weights(policy.weights).module()
+        x = torch.as_tensor(obs)[None]
+
+        def log_p_and_value() -> tuple[float, float]:
+            with torch.no_grad():
+                v, lp, _ = module.evaluate_actions(x, action[None])
+            return float(lp[0]), float(v[0, 0])
+
+        lp0, v0 = log_p_and_value()
+        seg = Segment([obs], [action], [ret], [0.0], [1.0])
+        module.zero_grad()
+        a3c_loss(actor_critic(module), seg, gamma=0.99, ent_coef=0.0).backward()
+        with torch.no_grad():
+            for p in trainable(module):
+                p -= 1e-5 * p.grad
+        lp1, v1 = log_p_and_value()
+        assert sign * (lp1 - lp0) > 0 and sign * (v1 - v0) > 0
+
+
+def test_one_worker_is_bit_reproducible_and_spends_the_budget():
+    learner = a3c(1, 100, a3c_n_steps=30)
+    try:
+        policy, opponent = learner.new_policy(0, seed=1), learner.new_policy(1, seed=2)
+        first, stats = learner.train(policy, opponent, 0, 2, seed=5)
+        again, _ = learner.train(policy, opponent, 0, 2, seed=5)
+        other, _ = learner.train(policy, opponent, 0, 2, seed=6)
+        assert stats.samples == 200
+        assert learner.last_counts[0, 0] == 7  # 200 steps: 6 segments of 30 and one of 20
+        assert same(first.weights, again.weights)
+        assert not same(first.weights, other.weights) and not same(first.weights, policy.weights)
+        fresh = a3c(1, 100, a3c_n_steps=30)  # a second learner, new worker process: same numbers
+        try:
+            assert same(fresh.train(policy, opponent, 0, 2, seed=5)[0].weights, first.weights)
+        finally:
+            fresh.close()
+    finally:
+        learner.close()
+
+
+def test_two_worker_processes_write_the_shared_parameters_without_a_lock():
+    """Both workers are processes of their own, each applies updates, and their updates interleave: each
+    worker's first update comes before the other's last, in the shared (lock-free) global step count."""
+    learner = a3c(2, 1600, a3c_n_steps=8)
+    try:
+        policy, opponent = learner.new_policy(0, seed=1), learner.new_policy(1, seed=2)
+        trained, stats = learner.train(policy, opponent, 0, 1, seed=3)
+        pids = {proc.pid for proc, _ in learner._pool}
+        assert len(pids) == 2 and os.getpid() not in pids
+        counts = learner.last_counts
+        assert stats.samples == 1600 and counts[:, 0].tolist() == [100, 100]
+        (_, first0, last0), (_, first1, last1) = counts
+        assert first0 < last1 and first1 < last0, counts
+        block = learner._block
+        assert not any(hasattr(raw, "get_lock") for raw in block.raw)  # RawArrays: no lock guards the writes
+        vector = torch.nn.utils.parameters_to_vector(trainable(trained.module())).detach()
+        np.testing.assert_array_equal(vector.numpy(), block.params[:vector.numel()].numpy())
+    finally:
+        learner.close()
+    assert learner._pool == []
+
+
+def value_error(policy: Any, episodes: int = 8, gamma: float = 0.99) -> float:
+    """Mean squared error of the critic against the discounted return-to-go of sampled episodes."""
+    env = FrozenOpponentEnv(GAME, Still(), 0, {**SHORT, "sparse_weight": 0.0})
+    player, module = policy.reseeded(7), policy.module()
+    errors = []
+    for e in range(episodes):
+        obs, _ = env.reset(seed=100 + e)
+        seen, rewards, done = [], [], False
+        while not done:
+            seen.append(obs)
+            obs, reward, terminated, truncated, _ = env.step(player.predict(obs, deterministic=False))
+            rewards.append(reward)
+            done = terminated or truncated
+        togo = np.zeros(len(rewards))
+        running = 0.0
+        for t in range(len(rewards) - 1, -1, -1):
+            running = rewards[t] + gamma * running
+            togo[t] = running
+        with torch.no_grad():
+            values = module.predict_values(torch.as_tensor(np.asarray(seen, np.float32))).numpy().ravel()
+        errors.append(np.mean((values - togo) ** 2))
+    return float(np.mean(errors))
+
+
+def test_the_critic_learns_the_dense_return_against_a_still_opponent():
+    """2000 env steps of A3C (dense reward only) cut the critic's error on fresh episodes by more than half."""
+    learner = a3c(1, 2000, {"sparse_weight": 0.0}, a3c_lr=1e-2, norm_reward=False)
+    try:
+        policy = learner.new_policy(0, seed=1)
+        trained, _ = learner.train(policy, Still(), 0, 1, seed=3)
+    finally:
+        learner.close()
+    before, after = value_error(policy), value_error(trained)
+    assert after < 0.5 * before, (before, after)
+
+
+def test_policy_files_are_ppos_and_play(tmp_path):
+    learner = a3c(1, 40)
+    try:
+        policy = learner.new_policy(0, seed=1)
+        trained, _ = learner.train(policy, learner.new_policy(1, seed=2), 0, 1, seed=3)
+        learner.save(trained, tmp_path / "victim", {"game": GAME, "player": 0})
+    finally:
+        learner.close()
+    loaded = load_policy(tmp_path / "victim")
+    obs = np.linspace(-1, 1, trained.obs_size)
+    np.testing.assert_array_equal(loaded.predict(obs), trained.predict(obs))
+    assert '"learner": "sb3_a3c"' in (tmp_path / "victim.json").read_text()
+    result = learner.play(loaded, learner.new_policy(1, seed=2), episodes=2, seed=0)
+    assert len(result.outcomes) == 2
+
+
+@pytest.mark.parametrize("key,value", [("a3c_workers", 0), ("a3c_n_steps", 0), ("a3c_lr", 0.0),
+                                       ("a3c_ent_coef", -1.0)])
+def test_bad_settings_are_one_clear_error(key, value):
+    with pytest.raises(BenchError, match=f"learner.{key}"):
+        SB3Config(**{key: value})

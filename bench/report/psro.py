@@ -34,6 +34,9 @@ MAIN_K = 4
 """PATROL and MM-FATROL are read at the main pool size (the K sweep's runs stay out)."""
 LABELS = {"psro": "PSRO (mixture)", "patrol": "PATROL", "mmfatrol": "MM-FATROL"}
 TITLE = "Games 6-7: exploitability of PSRO's mixtures vs PATROL's and MM-FATROL's outputs"
+ROBUSTNESS_NOTE = ("PSRO's outputs are mixtures, scored exactly (best response to the mixture) against the same "
+                   "pure values V_x, V_y; a mixture can beat them (game 7: gap 0), so the games 6-7 table "
+                   "measures every method against the game's mixed value instead.")
 
 
 def _final_rows(metrics: pd.DataFrame, run_ids: pd.Series) -> pd.DataFrame:

@@ -191,6 +191,8 @@ def robustness_table(agg: Aggregates) -> Table:
              "every finished seed; 0 means as robust as any policy can be.",
              "PPO achieved gap: mean over PPO attacks (attack seeds x victim seeds) of the exploitability the "
              "attack realised; a dash where no attack was run.")
+    if "psro" in set(agg.robustness.get("defense", [])):
+        notes += (psro.ROBUSTNESS_NOTE,)
     return Table("robustness", "Robustness: exploitability of the output policies", pd.DataFrame(rows),
                  agg.robustness, criterion_caption(agg.criteria), notes)
 

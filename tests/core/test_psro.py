@@ -150,8 +150,10 @@ def test_bad_input_is_one_clear_line(key, value, message):
 
 
 def test_psro_on_a_mujoco_game_through_the_sb3_learner():
+    # uniform: the second iteration's opponent is a two-member mixture inside the frozen-opponent wrapper
     cfg = build_config("you_shall_not_pass", "psro", 0, "smoke",
-                       {"defense.population": 3, "defense.member_iterations": 1, "defense.updates_per_iteration": 1})
+                       {"defense.population": 3, "defense.member_iterations": 1, "defense.updates_per_iteration": 1,
+                        "defense.meta_solver": "uniform"})
     rid, summary = train(cfg)
     run = Run(run_path(rid))
     assert summary["iterations"] == 2 and summary["stop"]["reason"] == "population"
@@ -159,6 +161,7 @@ def test_psro_on_a_mujoco_game_through_the_sb3_learner():
     assert rows["updates"].tolist() == [2, 4] and rows["population"].tolist() == [2, 3]
     for p in (0, 1):
         victim = load_policy(run.victims / f"player_{p}")
+        assert isinstance(victim, MixturePolicy) and victim.weights == pytest.approx([1 / 3] * 3)
         action = victim.predict(np.zeros(run_obs_size(victim), np.float32))
         assert np.all(np.isfinite(action))
 

@@ -4,6 +4,7 @@ executor whose workers do not share the driver's files (Ray) each job also names
 (``JOB_FILES``) and runs in a sandbox, and the driver writes the run store (``bench.sandbox``)."""
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
@@ -37,7 +38,18 @@ def build_config(game: str, defense: str, seed: int, preset: str, overrides: dic
         raise BenchError(f"seed must be >= 0, got {seed}")
     cfg = resolve(game, defense, seed, preset, overrides)
     make_learner(cfg.game, cfg.game_kwargs, cfg.learner, algo).close()  # bad parameters fail here, before any files
+    if cfg.executor == "ray":  # so does a missing Ray or an unreachable cluster
+        check_ray()
     return cfg
+
+
+def check_ray() -> None:
+    """Ray importable and, where ``RAY_ADDRESS`` names a cluster, listening (seconds, not Ray's minutes)."""
+    from bench.core.executor import check_reachable, import_ray
+
+    import_ray()
+    if os.environ.get("RAY_ADDRESS"):
+        check_reachable(os.environ["RAY_ADDRESS"])
 
 
 def train(cfg: RunConfig, resume: bool = True, on_iteration: Callable[[int, dict], None] | None = None) -> tuple[str, dict]:

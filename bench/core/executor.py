@@ -15,6 +15,7 @@ import math
 import multiprocessing as mp
 import os
 import socket
+import time
 from collections import Counter, OrderedDict
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -57,8 +58,11 @@ def guarded(fn: Callable[..., Any], task: tuple) -> tuple[bool, Any]:
         return False, one_line(err)
 
 
-def task_cpus(task: tuple) -> int:
-    """CPUs one task keeps busy: the largest ``cpus_per_task()`` of its arguments (the learner), else 1."""
+def task_cpus(task: tuple, fn: Callable[..., Any] | None = None) -> int:
+    """CPUs one task keeps busy: the largest ``cpus_per_task()`` of its arguments (the learner), else 1; a task
+    function marked ``single_cpu = True`` (payoff estimation, which plays in-process) asks 1."""
+    if getattr(fn, "single_cpu", False):
+        return 1
     best = 1
     for arg in task:
         method = getattr(arg, "cpus_per_task", None)
@@ -197,12 +201,13 @@ def _resolve(arg: Any) -> Any:
     return value
 
 
-def run_chunk(fn: Callable[..., Any], chunk: list[tuple]) -> tuple[str, list[Any]]:
-    """A Ray task: ``fn`` over a chunk of tasks, and the id of the node that ran them."""
+def run_chunk(fn: Callable[..., Any], chunk: list[tuple]) -> tuple[str, list[Any], float]:
+    """A Ray task: ``fn`` over a chunk of tasks; the id of the node that ran them, and their seconds."""
     import ray
 
+    tic = time.perf_counter()
     values = [fn(*(_resolve(a) for a in task)) for task in chunk]
-    return ray.get_runtime_context().get_node_id(), values
+    return ray.get_runtime_context().get_node_id(), values, time.perf_counter() - tic
 
 
 def run_job(fn: Callable[..., Any], task: tuple) -> tuple[str, tuple[bool, Any]]:
@@ -221,15 +226,22 @@ class RayExecutor(Executor):
     this process already runs (a test, a notebook). Each task asks the CPUs its learner keeps busy
     (``cpus_per_task``); small tasks are chunked, a few chunks per free slot, so Ray's per-task overhead (about a
     millisecond) does not dominate; a task whose worker dies is retried ``max_retries`` times (tasks are pure
-    functions of seeded arguments, so a retry gives the same result)."""
+    functions of seeded arguments, so a retry gives the same result).
+
+    Chunk size: before a task function has been timed, a few chunks per free slot; after, as many tasks as
+    fill ``min_chunk_s`` (so heavy tasks, e.g. MuJoCo updates, go one per Ray task and balance across workers)
+    but never fewer chunks than free slots. Chunking never changes results, only how tasks are grouped."""
 
     name = "ray"
     shares_filesystem = False
 
-    def __init__(self, chunks_per_slot: int = 2, max_retries: int = 3) -> None:
+    def __init__(self, chunks_per_slot: int = 2, max_retries: int = 3, min_chunk_s: float = 0.05) -> None:
         self.ray = import_ray()
         self.chunks_per_slot = chunks_per_slot
         self.max_retries = max_retries
+        self.min_chunk_s = min_chunk_s
+        self._task_s: dict[Any, float] = {}
+        """Seconds per task of each task function, from its last map."""
         self.placements: Counter[str] = Counter()
         """Tasks run per node id (for tests and the benchmark's report)."""
         self._owns = False
@@ -268,28 +280,40 @@ class RayExecutor(Executor):
         self._shared = kept
         return {key: ref for key, (_, ref) in kept.items()}
 
-    def _chunks(self, tasks: Sequence[tuple], cpus: int) -> list[list[tuple]]:
+    def _chunks(self, fn: Callable[..., Any], tasks: Sequence[tuple], cpus: int) -> list[list[tuple]]:
         total = float(self.ray.cluster_resources().get("CPU", 0))
         if cpus > total:
             raise BenchError(f"a task asks for {cpus} CPUs (the learner's cpus_per_task) but the Ray cluster has "
                              f"{total:g}; lower learner.n_envs or use learner.vec_env=dummy")
-        n = min(len(tasks), max(1, int(total // cpus)) * self.chunks_per_slot)
-        size = math.ceil(len(tasks) / n)
+        slots = max(1, int(total // cpus))
+        most = math.ceil(len(tasks) / slots)  # never fewer chunks than slots
+        seconds = self._task_s.get(fn)
+        if seconds is None:
+            size = math.ceil(len(tasks) / min(len(tasks), slots * self.chunks_per_slot))
+        else:
+            size = min(most, max(1, math.ceil(self.min_chunk_s / max(seconds, 1e-9))))
         return [list(tasks[i:i + size]) for i in range(0, len(tasks), size)]
 
     # -- the two maps ---------------------------------------------------------------------------------
     def map(self, fn: Callable[..., Any], tasks: Sequence[tuple]) -> list[Any]:
         if not tasks:
             return []
-        cpus = max(task_cpus(t) for t in tasks)
+        cpus = max(task_cpus(t, fn) for t in tasks)
         shared = self._share(tasks)
         refs = [self._chunk.options(num_cpus=cpus, max_retries=self.max_retries)
                 .remote(fn, [tuple(shared.get(id(a), a) for a in t) for t in chunk])
-                for chunk in self._chunks(tasks, cpus)]
+                for chunk in self._chunks(fn, tasks, cpus)]
+        try:
+            chunks = self.ray.get(refs)
+        except self.ray.exceptions.RayTaskError as err:
+            if isinstance(err.cause, BenchError):  # a user error stays one line, as in the other executors
+                raise err.cause from None
+            raise
         out: list[Any] = []
-        for node, values in self.ray.get(refs):
+        for node, values, _ in chunks:
             self.placements[node] += len(values)
             out.extend(values)
+        self._task_s[fn] = sum(c[2] for c in chunks) / len(tasks)
         return out
 
     def imap_unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple],

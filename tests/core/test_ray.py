@@ -143,11 +143,35 @@ def test_jobs_on_ray_write_through_the_driver_resume_and_report_failures(results
     assert len(list(run_path(reference.values[0][0]).glob("checkpoint-*"))) == 1  # the driver's old one deleted
 
 
+def test_attack_jobs_on_ray_get_their_victim_shipped(results, monkeypatch, cluster):
+    from attacks.base import AttackConfig
+    from bench.core.config import attack_defaults
+    from bench.jobs import attack_job
+
+    rid, _ = train(build_config("euclidean_4", "sp", 0, "smoke", {"max_iterations": 5}))
+    jobs = [(rid, None, 1, "ppo", AttackConfig(**attack_defaults("smoke", "euclidean"), seed=s)) for s in (0, 1)]
+    with RayExecutor() as executor:
+        on_ray = run_jobs(executor, attack_job, jobs)
+    files = [run_path(rid) / "attacks" / f"ppo_p1_s{s}" / "curve.csv" for s in (0, 1)]
+    shipped = [f.read_text() for f in files]
+    for f in files:
+        f.unlink()
+        (f.parent / "summary.json").unlink()
+    here = run_jobs(make_executor("serial"), attack_job, jobs)
+    assert not on_ray.errors and on_ray.values == here.values and shipped == [f.read_text() for f in files]
+
+
 def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
     from bench.core.sb3_learner import SB3Config, SB3Learner
 
     learner = SB3Learner("sumo_ants", {"max_cycles": 10}, SB3Config(n_envs=3, n_steps=16, vec_env="subproc"))
     assert learner.cpus_per_task() == 3 and task_cpus((learner, 1)) == 3
+
+    def play(*_):
+        return None
+
+    play.single_cpu = True  # payoff estimation plays in-process
+    assert task_cpus((learner, 1), play) == 1
     with RayExecutor() as executor, pytest.raises(BenchError, match="asks for 3 CPUs"):
         executor.map(lambda *_: None, [(learner,), (learner,)])
 
@@ -161,6 +185,19 @@ def test_cpus_per_task_of_the_learners():
     assert make_learner("euclidean_1", {}, GaussianConfig(a3c_workers=3), "a3c").cpus_per_task() == 3
     assert make_learner("sumo_ants", {}, SB3Config(n_envs=4)).cpus_per_task() == 1  # dummy vec env: in-process
     assert make_learner("sumo_ants", {}, SB3Config(n_envs=4, vec_env="subproc")).cpus_per_task() == 4
+
+
+@pytest.mark.parametrize("name", ["serial", "process"])
+def test_job_failures_of_any_kind_are_one_line_and_the_others_finish(name):
+    with make_executor(name) as executor:
+        report = run_jobs(executor, divide, [(1, 2), (1, 0), ("a", 1)])
+    assert report.values == [0.5]
+    assert sorted(report.errors) == ["1/0: ZeroDivisionError: division by zero",
+                                     "a/1: TypeError: unsupported operand type(s) for /: 'str' and 'int'"]
+
+
+def divide(a, b):
+    return a / b
 
 
 def test_missing_ray_and_unreachable_address_are_one_line(monkeypatch):

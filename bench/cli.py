@@ -60,7 +60,9 @@ def run(
     preset: str = typer.Option("small", help="smoke | small | paper"),
     set_: list[str] = typer.Option([], "--set", help="override, e.g. --set defense.pool_size=2"),
     resume: bool = typer.Option(False, help="continue an existing run from its last complete iteration"),
-    init: Optional[str] = typer.Option(None, help="start every pool member from zoo:v<N> (MuJoCo learners only)"),
+    init: Optional[str] = typer.Option(None, help="MuJoCo only: zoo:v<N> starts every pool member from the seat's "
+                                       "zoo agent of version N (the presets' default: zoo:v1); none trains from "
+                                       "scratch. Same as --set learner.init=..."),
 ) -> None:
     """Train a defense on a game; exports victims/player_<p> and prints the cost summary."""
     from bench.jobs import build_config, train
@@ -69,7 +71,7 @@ def run(
     if init is not None:
         if game in games.all_specs() and games.spec(game).family != "mujoco":
             raise BenchError(f"--init starts from pretrained zoo agents, which exist only for MuJoCo games, not {game}")
-        overrides["learner.init"] = init
+        overrides["learner.init"] = None if init.strip().lower() in ("none", "null") else init
     cfg = build_config(game, defense, seed, preset, overrides)
     with _progress() as progress:
         task = progress.add_task(f"{defense} on {game} (seed {seed})", total=cfg.max_iterations)

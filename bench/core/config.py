@@ -14,7 +14,7 @@ import games
 from bench.core.convergence import STOP_RULES
 from bench.core.errors import BenchError
 from bench.core.gaussian import GaussianConfig
-from bench.core.sb3_learner import SB3Config
+from bench.core.sb3.settings import SB3Config
 
 PRESETS = ("smoke", "small", "paper")
 EXECUTORS = ("serial", "process", "ray")
@@ -161,22 +161,30 @@ def euclidean_preset(preset: str) -> dict[str, Any]:
 
 
 def mujoco_preset(preset: str) -> dict[str, Any]:
-    """The MuJoCo presets: ``smoke`` is a seconds-long plumbing check (50-step episodes, 1 x 64-step
-    rollouts); ``small`` fits a laptop hour for SP / a K=2 pool (4 x 256-step rollouts, 1 update per member
-    and iteration, 20 iterations, 4 episodes per payoff cell, full 500-step episodes); ``paper`` is Bansal
-    et al.'s PPO scale (8 x 2048 steps per update, the SB3Config defaults) with 50 episodes per cell.
-    Every preset names the game physics, so each run's resolved config records it."""
+    """The MuJoCo presets; every one starts each seat from its zoo agent (``learner.init=zoo:v1``: every pool
+    member of a seat from version 1, as PATROL's code starts all its members from one pretrained agent; ``--init
+    none`` trains from scratch) and names the game physics, so each run's resolved config records both.
+
+    - ``smoke``: a seconds-long plumbing check for CI: K = 2, 2 iterations, 50-step episodes, one 1 x 64-step
+      update per member and iteration, 2 episodes per payoff cell.
+    - ``small``: one game x one defense in at most 30 minutes on 2 cores, from the zoo: K = 2, 12 iterations
+      of one 4 x 512-step update per member, 8 full-length episodes per cell, MM-FATROL windows of c = 4
+      iterations (a = 3, m = 10), so its minimax updates start within the budget.
+    - ``paper``: the seed's K = 4, a = 3, m = 10, c = 300 at the PATROL code's PPO scale (lr 1e-3, 5 epochs) on
+      Bansal et al.'s 8 x 2048-step batches, 1500 iterations, 50 episodes per cell: for a cluster, not run here.
+    """
     from games.mujoco import DEFAULT_PHYSICS
 
-    physics = {"game_kwargs.physics": DEFAULT_PHYSICS}
+    common = {"game_kwargs.physics": DEFAULT_PHYSICS, "learner.init": "zoo:v1"}
     if preset == "smoke":
-        return {**physics, "max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
+        return {**common, "max_iterations": 2, "eval_episodes": 2, "learner.n_envs": 1, "learner.n_steps": 64,
                 "defense.updates_per_iteration": 1, "defense.pool_size": 2, "game_kwargs.max_cycles": 50}
     if preset == "small":
-        return {**physics, "max_iterations": 20, "eval_episodes": 4, "learner.n_envs": 4, "learner.n_steps": 256,
-                "defense.updates_per_iteration": 1}
+        return {**common, "max_iterations": 12, "eval_episodes": 8, "learner.n_envs": 4, "learner.n_steps": 512,
+                "defense.updates_per_iteration": 1, "defense.pool_size": 2, "defense.window": 4}
     if preset == "paper":
-        return {**physics, "max_iterations": 1500, "eval_episodes": 50}
+        return {**common, "max_iterations": 1500, "eval_episodes": 50, "defense.pool_size": 4,
+                "learner.learning_rate": 1e-3, "learner.n_epochs": 5, "learner.n_envs": 8, "learner.n_steps": 2048}
     raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
 
 

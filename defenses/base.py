@@ -21,9 +21,11 @@ those members, each in its own ``train`` call.
 """
 from __future__ import annotations
 
+import os
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, ClassVar
 
 import numpy as np
@@ -359,9 +361,13 @@ class Defense(ABC):
         """Rows first, then the policies, then the pointer: the pointer only ever names a complete state."""
         run.append_row(state.rows[-1], state.timings[-1])
         folder = run.checkpoint_dir(t)
+        saved: dict[int, tuple[Policy, Path]] = {}
         for player, pool in enumerate(state.pools):
             for k, policy in enumerate(pool):
-                learner.save(policy, folder / f"pool_{player}_{k}", {"player": player}, with_state=True)
+                stem = folder / f"pool_{player}_{k}"
+                self._save_member(learner, policy, stem, player)
+                saved[id(policy)] = (policy, stem)
+        self._last_saved = saved
         for player, snapshots in enumerate(state.history):
             for i, policy in enumerate(snapshots):  # snapshots never change: write each one once
                 stem = run.path / "history" / f"player_{player}_{i}"
@@ -373,6 +379,22 @@ class Defense(ABC):
         run.commit_checkpoint(t)
         if t % 50 == 0:
             run.write_tables(state.rows, state.timings)
+
+    def _save_member(self, learner: Learner, policy: Policy, stem: Path, player: int) -> None:
+        """Write one pool member into a checkpoint. The loop replaces a member when it trains, so a member
+        that is the very object the previous checkpoint wrote is unchanged (a frozen PSRO member, an idle
+        MM-FATROL member): its files are hard-linked instead of serialised again (same bytes, less I/O)."""
+        previous = getattr(self, "_last_saved", {}).get(id(policy))
+        if previous is not None and previous[0] is policy:
+            try:
+                stem.parent.mkdir(parents=True, exist_ok=True)
+                for suffix in (".safetensors", ".json"):
+                    os.link(previous[1].with_suffix(suffix), stem.with_suffix(suffix))
+                return
+            except OSError:  # no hard links here (or the old file is gone): write it
+                for suffix in (".safetensors", ".json"):
+                    stem.with_suffix(suffix).unlink(missing_ok=True)
+        learner.save(policy, stem, {"player": player}, with_state=True)
 
     def _load_checkpoint(self, run: Run, learner: Learner) -> State | None:
         latest = run.latest_checkpoint()

@@ -98,7 +98,9 @@ def games67(runs: pd.DataFrame, metrics: pd.DataFrame, resamples: int = RESAMPLE
                 continue
             values["nashconv"] = values["x"] + values["y"]
             per_seed[method] = values["nashconv"]
-            row: dict[str, Any] = {"game": game, "defense": method, "seeds": len(values)}
+            row: dict[str, Any] = {"game": game, "defense": method, "seeds": len(values),
+                                   "updates_mean": float(sub["final_updates"].mean()) if "final_updates" in sub
+                                   else math.nan}
             for col in ("x", "y", "nashconv"):
                 row[f"{col}_mean"], row[f"{col}_lo"], row[f"{col}_hi"] = mean_interval(values[col].to_numpy(),
                                                                                      resamples, seed)
@@ -153,7 +155,8 @@ def view(frame: pd.DataFrame) -> tuple[pd.DataFrame, str, tuple[str, ...]]:
     """The formatted table, its caption and notes (the notes say plainly which way it comes out)."""
     rows = [{"Game": r["game"], "Method": LABELS[r["defense"]], "Seeds": str(r["seeds"]),
              "Exploitability, player 0": cell(r, "x"), "Exploitability, player 1": cell(r, "y"),
-             "NashConv": cell(r, "nashconv")} for r in frame.to_dict("records")]
+             "NashConv": cell(r, "nashconv"), "Policy updates (mean)": _num(r.get("updates_mean", math.nan))}
+            for r in frame.to_dict("records")]
     caption = ("Exploitability relative to the game's mixed value V* (grid double oracle: game 6 V* = -22500, "
                "game 7 V* = -1.25), of the final outputs: PSRO's meta-Nash mixture, PATROL's mean-best and "
                f"MM-FATROL's maximin pure policies (K = {MAIN_K}). Mean over seeds [95% percentile bootstrap "

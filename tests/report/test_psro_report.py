@@ -14,7 +14,8 @@ def frames(psro_x: list[float], patrol_seeds: int = 3, mm_seeds: int = 1):
 
     def add(game, defense, seed, k, row):
         rid = f"{game}__{defense}__K{k}__s{seed}"
-        runs.append({"run_id": rid, "game": game, "defense": defense, "seed": seed, "K": k})
+        runs.append({"run_id": rid, "game": game, "defense": defense, "seed": seed, "K": k,
+                     "final_updates": 500.0 if defense == "psro" else 3200.0})
         metrics.append({"run_id": rid, "iteration": 0, "out_0_action": 0.0, "out_1_action": 0.5})  # overwritten
         metrics.append({"run_id": rid, "iteration": 9, **row})
 
@@ -42,6 +43,7 @@ def test_pure_outputs_are_scored_against_the_mixed_value():
     assert seven["x_mean"] == pytest.approx(1.25, abs=1e-6) and seven["y_mean"] == pytest.approx(0.0, abs=1e-6)
     psro = table.loc[("euclidean_7", "psro")]
     assert psro["x_mean"] == pytest.approx(0.2) and psro["x_lo"] < 0.2 < psro["x_hi"]
+    assert psro["updates_mean"] == 500 and seven["updates_mean"] == 3200
     assert psro["vs_patrol_pairs"] == 3 and psro["vs_patrol_diff"] == pytest.approx(0.2 - 1.25, abs=1e-6)
     assert psro["vs_patrol_hi"] < 0
     mm = table.loc[("euclidean_7", "mmfatrol")]

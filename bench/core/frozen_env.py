@@ -50,8 +50,10 @@ def warn_on_physics_mismatch(policy: Policy, game: Any, role: str = "policy") ->
 class FrozenOpponentEnv(gymnasium.Env):
     """``game_id`` with seat ``1 - learner_seat`` played by ``opponent``; spaces are the learner seat's.
 
-    ``info`` is the learner seat's info plus ``opponent_reward`` and ``opponent_outcome`` (the game's
-    verdict for the other seat, which evaluators need to tell a victim win from a tie).
+    ``info`` is the learner seat's info plus ``opponent_reward``, ``opponent_outcome`` (the game's
+    verdict for the other seat, which evaluators need to tell a victim win from a tie) and
+    ``opponent_reward_terms`` (the other seat's reward terms: observable outcomes of the game, which the
+    value-difference attack shapes exactly as the attacker's own; never the opponent's weights).
     """
 
     metadata = {"render_modes": []}
@@ -97,6 +99,7 @@ class FrozenOpponentEnv(gymnasium.Env):
         info = dict(infos.get(self._me, {}))
         info["opponent_reward"] = float(rewards.get(self._them, 0.0))
         info["opponent_outcome"] = infos.get(self._them, {}).get("outcome")
+        info["opponent_reward_terms"] = dict(infos.get(self._them, {}).get("reward_terms", {}))
         return (self._last_obs, float(rewards[self._me]), bool(terms.get(self._me, False)),
                 bool(truncs.get(self._me, False)), info)
 

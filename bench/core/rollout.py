@@ -25,10 +25,14 @@ MAX_ENVS = 64
 
 def opponent_copy(opponent: Policy, seed: int | None, rank: int) -> Policy:
     """The frozen opponent of rollout env ``rank``: its own copy (recurrent state), its noise seeded from
-    (seed, rank) where the policy can be reseeded and a seed is given, else an independent spawned stream."""
+    (seed, rank) where the policy can be reseeded (``reseeded(s)`` or a ``seed(s)`` method) and a seed is
+    given, else an independent spawned stream."""
     if seed is not None and hasattr(opponent, "reseeded"):
         return opponent.reseeded(derive(seed, 1, rank))
-    return copy.deepcopy(opponent)
+    twin = copy.deepcopy(opponent)
+    if seed is not None and callable(getattr(twin, "seed", None)):  # e.g. the zoo agents: seed(s) reseeds
+        twin.seed(derive(seed, 1, rank))
+    return twin
 
 
 def frozen_vec_env(game: str, opponent: Policy, seat: int, game_kwargs: dict[str, Any], n_envs: int, kind: str,

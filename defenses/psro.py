@@ -13,8 +13,9 @@ The output is the meta-solver's mixture over the finished members (a mixture pol
 where the mixture is pure). ``meta_nashconv`` in every row is PSRO's own convergence signal: what the
 members now training gain against the epoch's meta-strategies, i.e. the NashConv of those meta-strategies in
 the meta-game extended by the current best responses; near 0 means the best-response oracle finds nothing
-better. With meta-solver ``last`` and ``member_iterations = 1`` the method is self-play with fresh snapshots;
-``uniform`` is fictitious play.
+better. Meta-solver ``last`` plays the opponent's newest member, self-play's choice of opponent (iterated best
+response: unlike SP, each member starts fresh instead of continuing the previous one); ``uniform`` is
+fictitious play.
 
 Stopping: the population is PSRO's budget; a run ends when every member has trained (``population``), or at
 ``max_iterations``. The shared ``stable`` rule is not applied: it watches outputs that a growing population

@@ -11,7 +11,7 @@ to one probability vector per player. Three are provided, as in PSRO (Lanctot et
   not necessarily a Nash equilibrium; it is what a defender that wants a guarantee would play, and the
   recorded ``nashconv`` says how far from equilibrium it is.
 - ``uniform``: the uniform mixture over the population (fictitious play).
-- ``last``: all weight on the newest member (self-play; with one iteration per member PSRO reduces to SP).
+- ``last``: all weight on the newest member (self-play's opponent choice: iterated best response).
 
 Ties in the LP are broken by HiGHS deterministically; tiny negative weights from round-off are clipped and
 the vector renormalised, so every returned vector is a probability vector.

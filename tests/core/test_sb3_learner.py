@@ -65,9 +65,9 @@ def test_zoo_mlp_maps_onto_the_sb3_policy(seat):
     assert policy.weights["features_extractor.clip"][0] == 5.0
 
 
-def test_lstm_zoo_init_is_refused():
+def test_lstm_zoo_init_is_refused_by_the_mlp_learner():
     with pytest.raises(BenchError, match="LSTM"):
-        build_config("sumo_ants", "sp", 0, "smoke", {"learner.init": "zoo:v1"})
+        build_config("sumo_ants", "sp", 0, "smoke", {"learner.init": "zoo:v1", "learner.arch": "mlp"})
     with pytest.raises(BenchError, match="zoo:v<N>"):
         SB3Config(init="v1")
 
@@ -90,7 +90,7 @@ def test_train_changes_the_weights_counts_samples_and_repeats():
     new, stats = learner.train(policy, opponent, 0, budget=1, seed=3)
     assert stats.samples == TINY.n_envs * TINY.n_steps
     assert not np.array_equal(new.weights["action_net.weight"], policy.weights["action_net.weight"])
-    np.testing.assert_array_equal(new.weights["features_extractor.std"], policy.weights["features_extractor.std"])
+    assert new.obs_rms.count > policy.obs_rms.count  # a fresh policy's running normaliser moved
     again, _ = learner.train(policy, opponent, 0, budget=1, seed=3)
     assert all(np.array_equal(again.weights[k], new.weights[k]) for k in new.weights)
 
@@ -107,7 +107,7 @@ def test_play_returns_outcomes_and_is_seeded():
 def test_config_dispatch_and_round_trip():
     cfg = resolve("sumo_ants", "sp", 0, "smoke", {"learner.net_arch": [32, 32], "learner.vec_env": "subproc"})
     assert isinstance(cfg.learner, SB3Config) and cfg.learner.net_arch == (32, 32)
-    assert cfg.game_kwargs == {"max_cycles": 50}
+    assert cfg.game_kwargs == {"max_cycles": 50, "physics": "mujoco131"} and cfg.learner.init == "zoo:v1"
     import json
 
     assert from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
@@ -115,10 +115,8 @@ def test_config_dispatch_and_round_trip():
         resolve("sumo_ants", "sp", 0, "smoke", {"learner.vec_env": "ray"})
     with pytest.raises(BenchError, match="unknown setting"):
         resolve("sumo_ants", "sp", 0, "smoke", {"learner.lr": 1e-3})
-    with pytest.raises(BenchError, match="no A3C learner for MuJoCo"):
-        build_config("sumo_ants", "sp_a3c", 0, "smoke", {})
-    with pytest.raises(BenchError, match="no A3C learner for MuJoCo"):
-        make_learner("sumo_ants", {}, SB3Config(), "a3c")
+    with pytest.raises(BenchError, match="unknown learner algorithm"):
+        make_learner("sumo_ants", {}, SB3Config(), "dqn")
 
 
 def _assert_victims_load(rid: str, game: str) -> Run:

@@ -48,7 +48,7 @@ from bench.core.learner import TrainStats
 from bench.core.policy import Policy
 from bench.core.sb3 import normalize
 from bench.core.sb3.learner import SB3Learner, Start
-from bench.core.sb3.modules import state_to_numpy
+from bench.core.sb3.modules import load_numpy_state, state_to_numpy
 from bench.core.sb3.policy import TorchPolicy
 from bench.core.seeding import derive
 
@@ -250,6 +250,18 @@ class Recurrent:
         return values.flatten(), log_prob, entropy
 
 
+def cached_module(cache: dict[int, tuple[str, Any]], player: int, policy: TorchPolicy) -> Any:
+    """A module holding ``policy``'s weights, built once per process and seat (building an SB3 module costs
+    far more than a short ``train`` call's updates) and reloaded per call."""
+    hit = cache.get(player)
+    if hit is not None and hit[0] == policy.kind:
+        load_numpy_state(hit[1], policy.weights)
+        return hit[1]
+    module = copy.deepcopy(policy).module()
+    cache[player] = (policy.kind, module)
+    return module
+
+
 def actor_critic(module: Any) -> FeedForward | Recurrent:
     return Recurrent(module) if hasattr(module, "lstm_actor") else FeedForward(module)
 
@@ -359,16 +371,15 @@ def a3c_loss(ac: FeedForward | Recurrent, seg: Segment, gamma: float, ent_coef: 
 
 
 # -- the worker ----------------------------------------------------------------------------------------
-def run_job(job: Job, cfg: Any, block: SharedBlock, rank: int, env: Any) -> None:
-    """Play ``job.steps`` env steps as A3C updates of up to ``a3c_n_steps`` on the shared parameters."""
+def run_job(job: Job, cfg: Any, block: SharedBlock, rank: int, env: Any, module: Any) -> None:
+    """Play ``job.steps`` env steps as A3C updates of up to ``a3c_n_steps`` on the shared parameters, with
+    ``module`` (holding the job's policy) as the worker's local copy."""
     import torch
     from torch.nn.utils import clip_grad_norm_, parameters_to_vector, vector_to_parameters
 
     from bench.core.frozen_env import warn_on_physics_mismatch
 
     torch.manual_seed(derive(job.seed, 1))
-    module = job.policy.module()
-    module.set_training_mode(True)
     ac, params = actor_critic(module), trainable(module)
     n = param_count(module)
     opp = job.opponent.reseeded(derive(job.seed, 2)) if hasattr(job.opponent, "reseeded") else copy.deepcopy(job.opponent)
@@ -398,6 +409,7 @@ def _worker_loop(learner: "MujocoA3CLearner", raw: tuple[Any, Any, Any], sizes: 
     torch.set_num_threads(1)
     block = SharedBlock(*raw, *sizes)
     envs: dict[int, Any] = {}
+    modules: dict[int, tuple[str, Any]] = {}
     while True:
         job = conn.recv()
         if job is None:
@@ -405,7 +417,8 @@ def _worker_loop(learner: "MujocoA3CLearner", raw: tuple[Any, Any, Any], sizes: 
         try:
             if job.player not in envs:
                 envs[job.player] = FrozenOpponentEnv(learner.game, job.opponent, job.player, learner.game_kwargs)
-            run_job(job, learner.cfg, block, rank, envs[job.player])
+            module = cached_module(modules, job.player, job.policy)
+            run_job(job, learner.cfg, block, rank, envs[job.player], module)
             conn.send(("done", None))
         except Exception as err:  # noqa: BLE001 - one line back to the parent, which raises it
             conn.send(("error", f"A3C worker {rank}: {type(err).__name__}: {err}"))
@@ -421,13 +434,14 @@ class MujocoA3CLearner(SB3Learner):
         super().__init__(game, game_kwargs, cfg, start)
         self._pool: list[tuple[Any, Connection]] = []
         self._block: SharedBlock | None = None
+        self._modules: dict[int, tuple[str, Any]] = {}
         self.last_counts: np.ndarray | None = None
         """Per-worker [updates, first global step, last global step] of the last ``train`` call."""
 
     def _start(self) -> None:
         """Allocate the shared block for the larger seat's policy and fork the workers."""
         ctx = mp.get_context("fork")
-        capacity = max(param_count(self._template(p, 0).module()) for p in (0, 1))
+        capacity = max(param_count(cached_module(self._modules, p, self._template(p, 0))) for p in (0, 1))
         obs_capacity = max(self._obs_sizes)
         raw = (ctx.RawArray("f", 3 * capacity), ctx.RawArray("d", 2 * obs_capacity + 1),  # no locks: Hogwild
                ctx.RawArray("q", 1 + COUNTERS * self.cfg.a3c_workers))
@@ -452,7 +466,7 @@ class MujocoA3CLearner(SB3Learner):
         assert block is not None
         running = policy.obs_rms is not None
         start = policy.with_weights(normalize.identity(policy.weights) if running else policy.weights)
-        module = copy.deepcopy(start).module()  # a module of its own: ``policy`` is never mutated
+        module = cached_module(self._modules, player, start)  # the learner's own: ``policy`` is never mutated
         params = trainable(module)
         n = param_count(module)
         if n > block.capacity or policy.obs_size > block.obs_capacity:

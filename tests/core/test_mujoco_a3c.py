@@ -178,3 +178,54 @@ def test_policy_files_are_ppos_and_play(tmp_path):
 def test_bad_settings_are_one_clear_error(key, value):
     with pytest.raises(BenchError, match=f"learner.{key}"):
         SB3Config(**{key: value})
+
+
+def test_lstm_training_sees_the_function_that_plays():
+    """A segment crossing episode ends, re-evaluated from its carried start state with episode-start resets
+    (what the loss back-propagates through), gives the log-probabilities of the actions under the play-time
+    policy (state carried step by step, zeroed by ``reset`` at each episode start)."""
+    from bench.core.mujoco_a3c import Rollout, SharedBlock
+    from bench.core.sb3 import normalize
+
+    learner = make_learner(GAME, {"max_cycles": 7}, SB3Config(arch="lstm", n_envs=1, n_steps=8), "a3c")
+    policy = learner.new_policy(0, seed=1)
+    policy = policy.with_weights(normalize.identity(policy.weights))
+    ac = actor_critic(policy.with_weights(policy.weights).module())
+    env = FrozenOpponentEnv(GAME, Still(), 0, {"max_cycles": 7})
+    rollout = Rollout(env, 0, block=None, running_obs=False, scaler=None)  # type: ignore[arg-type]
+    torch.manual_seed(0)
+    first = rollout.segment(ac, 5, policy.act_low, policy.act_high)
+    seg = rollout.segment(ac, 12, policy.act_low, policy.act_high)  # starts mid-episode, spans two ends
+    assert first.starts[0] == 1.0 and seg.starts[0] == 0.0 and sum(seg.starts) == 2
+    obs, actions = torch.as_tensor(np.asarray(first.obs + seg.obs)), torch.stack(first.actions + seg.actions)
+    starts = first.starts + seg.starts
+    player, std = policy.reseeded(0), torch.exp(torch.as_tensor(policy.weights["log_std"]))
+    expected = []
+    for t in range(len(starts)):
+        if starts[t]:
+            player.reset()
+        mean = torch.as_tensor(player.mean_action(obs[t].numpy()))
+        expected.append(float(torch.distributions.Normal(mean, std).log_prob(actions[t]).sum()))
+    _, log_prob, _ = ac.evaluate(obs[5:], actions[5:], seg.state0, torch.as_tensor(seg.starts))
+    np.testing.assert_allclose(log_prob.detach().numpy(), expected[5:], rtol=1e-4, atol=1e-4)
+    assert seg.state0 is not None
+
+
+def test_lstm_policies_train_reproducibly_with_one_worker_and_asynchronously_with_two():
+    cfg = dict(arch="lstm", n_envs=1, n_steps=120, a3c_n_steps=10)
+    one = make_learner(GAME, SHORT, SB3Config(a3c_workers=1, **cfg), "a3c")
+    try:
+        policy, opponent = one.new_policy(0, seed=1), one.new_policy(1, seed=2)
+        first, stats = one.train(policy, opponent, 0, 1, seed=4)
+        assert stats.samples == 120 and same(first.weights, one.train(policy, opponent, 0, 1, seed=4)[0].weights)
+        assert not same(first.weights, policy.weights) and first.kind == "sb3_lstm"
+        assert first.obs_rms is not None and first.obs_rms.count > policy.obs_rms.count
+    finally:
+        one.close()
+    two = make_learner(GAME, SHORT, SB3Config(a3c_workers=2, **cfg), "a3c")
+    try:
+        trained, stats = two.train(policy, opponent, 0, 1, seed=4)
+        assert stats.samples == 120 and two.last_counts[:, 0].tolist() == [6, 6]
+        assert not same(trained.weights, policy.weights)
+    finally:
+        two.close()

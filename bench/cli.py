@@ -1,4 +1,4 @@
-"""The ``bench`` command: list, run, attack, report, reproduce, perf, zoo.
+"""The ``bench`` command: list, run, attack, eval, render, report, reproduce, perf, zoo.
 
 Commands only parse arguments, call the engine, and print; every user error is a BenchError that ``main``
 turns into one line on stderr and exit code 1.
@@ -153,9 +153,46 @@ def _attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
         raise BenchError(f"{len(report.errors)} of {len(jobs)} attack seeds failed (finished ones are kept)")
 
 
+@app.command("eval")
+def eval_cmd(
+    game: str = typer.Option(..., help="game id whose finished runs play each other"),
+    preset: Optional[str] = typer.Option(None, help="only runs of this preset (and its battles: smoke 4, small 100, "
+                                         "paper 1200 per defense pair)"),
+    battles: Optional[int] = typer.Option(None, help="battles per defense pair (split over its seed pairs)"),
+    executor: str = typer.Option("process", help="where pairings play: serial | process | ray"),
+    workers: int = typer.Option(2, help="worker processes of the process executor"),
+) -> None:
+    """Cross-play: every defense's seat-0 outputs against every defense's seat-1 outputs (Table 3); stored in
+    results/eval/<game>/, and a pairing already stored is not replayed."""
+    from bench.cli_eval import run_eval
+
+    if workers < 1:
+        raise BenchError(f"--workers must be >= 1, got {workers}")
+    run_eval(game, preset, battles, executor, workers, console)
+
+
+@app.command()
+def render(
+    run_ref: str = typer.Option(..., "--run", help="run id or folder whose exported victim plays"),
+    attack_ref: Optional[str] = typer.Option(None, "--attack", help="attack folder name under the run's attacks/ "
+                                             "(or its path): the victim plays its adversary; default: its original "
+                                             "opponent (the run's other seat)"),
+    player: Optional[int] = typer.Option(None, help="victim seat (default: the attack's victim seat, else 0)"),
+    out: Optional[str] = typer.Option(None, help="output file (.gif or .mp4); default results/videos/<name>.gif"),
+    frames: int = typer.Option(150, help="most frames to record"),
+    seed: int = typer.Option(0, help="episode seed"),
+) -> None:
+    """A short video of a victim against its adversary or original opponent (needs an OpenGL backend:
+    MUJOCO_GL=egl)."""
+    from bench.render_video import render_run
+
+    path, count = render_run(run_ref, attack_ref, player, out, frames, seed)
+    console.print(f"{path} ({count} frames)")
+
+
 @app.command()
 def report() -> None:
-    """Regenerate tables and figures from the run folders (never trains)."""
+    """Regenerate tables, figures and results/index.html from the stored runs and evaluations (never trains)."""
     from bench.report import build_report
 
     for path in build_report():

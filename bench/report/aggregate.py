@@ -56,6 +56,10 @@ class Aggregates:
     """Table 2 (MuJoCo games): costs to the stop rule and at a fixed budget, PATROL vs MM-FATROL."""
     psro: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Games 6-7: PSRO's mixtures vs PATROL's and MM-FATROL's outputs (``bench.report.psro``)."""
+    mujoco: Any = None
+    """MuJoCo attacks, cross-play and provenance (``bench.report.mujoco.MujocoAggregates``; None: no data)."""
+    provenance: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """What made each result (runs, attacks, cross-play, reproductions), for the HTML report."""
 
 
 # -- small statistics ------------------------------------------------------------------------------
@@ -281,6 +285,8 @@ def summarise(data: ReportData, main_k: int = MAIN_K, resamples: int = RESAMPLES
               seed: int = BOOTSTRAP_SEED) -> Aggregates:
     """Every aggregate of the report, from the loaded frames: Table 1, the K sweep, robustness and the curves
     from the Euclidean runs (which have a reference point), Table 2 from the MuJoCo runs."""
+    from bench.report.mujoco import summarise_mujoco
+
     family = data.runs["family"] if "family" in data.runs else pd.Series("euclidean", index=data.runs.index)
     runs = data.runs[family == "euclidean"]
     mujoco = data.runs[family == "mujoco"]
@@ -289,4 +295,5 @@ def summarise(data: ReportData, main_k: int = MAIN_K, resamples: int = RESAMPLES
                       k_sweep=k_sweep(runs, resamples, seed), convergence=convergence(data.metrics, runs, main_k),
                       attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
                       psro=games67(runs, data.metrics, resamples, seed),
-                      runs=len(data.runs), skipped=data.skipped)
+                      runs=len(data.runs), skipped=data.skipped, mujoco=summarise_mujoco(data.mujoco, resamples, seed),
+                      provenance=data.mujoco.provenance if data.mujoco is not None else pd.DataFrame())

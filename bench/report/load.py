@@ -10,12 +10,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pandas as pd
 
 from bench.core.errors import BenchError
 from bench.core.store import Run, list_runs, read_csv, read_json
+
+if TYPE_CHECKING:
+    from bench.report.mujoco_load import MujocoData
 
 RUN_KEYS = ("run_id", "game", "defense", "seed", "K")
 """Columns that identify a run in every frame (so frames join on ``run_id``)."""
@@ -42,6 +45,8 @@ class ReportData:
     """``curve.csv`` rows of every attack, with CURVE_KEYS."""
     skipped: int
     """Run folders without ``summary.json`` (unfinished), left out of every frame."""
+    mujoco: "MujocoData | None" = None
+    """MuJoCo attacks (win-rate curves), cross-play records and provenance (``bench.report.mujoco_load``)."""
 
 
 def field(data: Any, key: str, path: Path) -> Any:
@@ -157,19 +162,26 @@ def load(root: Path) -> ReportData:
     attacks: list[dict[str, Any]] = []
     curves: list[pd.DataFrame] = []
     skipped = 0
+    finished: list[tuple[Run, dict[str, Any]]] = []
     for run in list_runs(root):
         summary = run.summary()
         if summary is None:
             skipped += 1
             continue
-        record = run_record(run, run.config(), summary)
+        config = run.config()
+        record = run_record(run, config, summary)
         keys = {k: record[k] for k in RUN_KEYS}
         records.append(record)
+        finished.append((run, config))
         metrics.append(metric_rows(run, keys))
+        if record["family"] == "mujoco":  # MuJoCo attacks are win-rate curves: bench.report.mujoco_load
+            continue
         run_attacks, run_curves = attack_rows(run, keys)
         attacks.extend(run_attacks)
         curves.extend(run_curves)
     runs = pd.DataFrame(records) if records else pd.DataFrame(columns=list(RUN_KEYS))
     attack_frame = pd.DataFrame(attacks, columns=list(ATTACK_COLUMNS))
+    from bench.report.mujoco_load import load_mujoco
+
     return ReportData(runs=runs, metrics=_frame(metrics, RUN_KEYS), attacks=attack_frame,
-                      curves=_frame(curves, CURVE_KEYS), skipped=skipped)
+                      curves=_frame(curves, CURVE_KEYS), skipped=skipped, mujoco=load_mujoco(Path(root), finished))

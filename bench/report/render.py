@@ -1,4 +1,4 @@
-"""Rendering: numeric aggregates -> ``tables/*.{md,csv,tex}`` and ``figures/*.{png,pdf}``.
+"""Rendering: numeric aggregates -> ``tables/*.{md,csv,tex}``, ``figures/*.{png,pdf}`` and ``index.html``.
 
 The last of the report's three steps; it formats and draws, it never computes a statistic. CSV files keep
 the numeric aggregates at full precision; Markdown and LaTeX show the formatted ``mean ± std`` view with a
@@ -452,10 +452,20 @@ def render(agg: Aggregates, root: Path) -> list[Path]:
         tables.append(table2_table(agg))
     if not agg.psro.empty:
         tables.append(Table("psro_games67", psro.TITLE, *_psro_view(agg.psro)))
+    from bench.report import mujoco_render
+    from bench.report.html import write_html
+
+    if agg.mujoco is not None:
+        tables += mujoco_render.mujoco_tables(agg.mujoco)
     written: list[Path] = []
     for table in tables:
         written += write_table(table, root / "tables")
     figures = write_figures(agg, root / "figures")
+    if agg.mujoco is not None:
+        figures.update(mujoco_render.mujoco_figures(agg.mujoco, root / "figures"))
+    FIGURE_TITLES.update(mujoco_render.figure_titles(figures))
     written += [p for paths in figures.values() for p in paths]
     written.append(write_text(root / "tables" / "report.md", report_markdown(tables, figures, agg)))
+    summary = f"{agg.runs} finished runs" + (f" ({agg.skipped} unfinished skipped)." if agg.skipped else ".")
+    written.append(write_html(root, tables, figures, FIGURE_TITLES, agg.provenance, summary))
     return written

@@ -6,6 +6,11 @@ ATTACKS: Registry = Registry("attack")
 ATTACKS.register("best_response", "attacks.best_response:BestResponse")
 ATTACKS.register("ppo", "attacks.ppo:GaussianPPO")
 ATTACKS.register("sb3_ppo", "attacks.sb3_ppo:SB3PPO")
+ATTACKS.register("value_diff", "attacks.value_diff:ValueDiff")
 
 DEFAULT_ATTACKS = {"euclidean": "ppo", "mujoco": "sb3_ppo"}
 """The attack ``bench attack`` runs when none is named, by the victim's game family."""
+
+DEFAULT_VICTIM_SEATS = {"you_shall_not_pass": 1, "kick_and_defend": 0, "sumo_humans": 0, "sumo_ants": 0}
+"""The seat ``bench attack`` attacks when none is named (Gleave et al.'s: the runner in YouShallNotPass, the
+kicker in KickAndDefend, player 0 in the Sumo games)."""

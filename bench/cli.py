@@ -102,36 +102,56 @@ def _print_summary(rid: str, s: dict) -> None:
 
 @app.command()
 def attack(
-    player: int = typer.Option(..., help="seat of the victim (0 or 1)"),
+    player: Optional[int] = typer.Option(None, help="seat of the victim (0 or 1); default: Gleave et al.'s (the "
+                                         "runner, 1, in you_shall_not_pass; 0 in kick_and_defend and the Sumo games)"),
     run_ref: Optional[str] = typer.Option(None, "--run", help="run id or folder whose exported victim to attack"),
     victim: Optional[str] = typer.Option(None, help="a policy file, or zoo:<game>:v<N>"),
+    opponent: Optional[str] = typer.Option(None, help="policy file of the victim's original opponent (Figure 1's "
+                                           "baseline; default: the run's other seat, or the zoo agent of the other seat)"),
     attack_name: Optional[str] = typer.Option(None, "--attack", help="attack name (bench list); default: the "
                                               "victim game family's (ppo on Euclidean, sb3_ppo on MuJoCo games)"),
     seed: int = typer.Option(0, help="attack seed (with --seeds: the first of them)"),
     seeds: Optional[int] = typer.Option(None, help="attack with N seeds (seed .. seed+N-1) as parallel jobs"),
     preset: str = typer.Option("small", help="budget preset"),
     steps: Optional[int] = typer.Option(None, help="override the preset's attack steps"),
+    eval_every: Optional[int] = typer.Option(None, help="override the preset's attack steps between evaluations"),
+    episodes: Optional[int] = typer.Option(None, help="override the preset's episodes per evaluation"),
+    set_: list[str] = typer.Option([], "--set", help="attack setting, e.g. --set reward=anneal --set n_envs=8"),
+    resume: bool = typer.Option(False, help="continue an unfinished MuJoCo attack from its last checkpoint"),
     executor: str = typer.Option("process", help="where --seeds jobs run: serial | process | ray"),
     workers: int = typer.Option(2, help="worker processes of the process executor"),
 ) -> None:
-    """Attack a frozen victim with a black-box adversary; stores its curve and summary."""
-    from bench.jobs import attack_job, resolve_victim
+    """Attack a frozen victim with a black-box adversary; stores its curve and summary (MuJoCo attacks:
+    resumable runs with a checkpoint per evaluation, see attacks/schema.py)."""
+    from bench.jobs import attack_job, victim_target
 
-    _, game, _, _ = resolve_victim(run_ref, victim, player)
-    family = games.spec(game).family
+    target = victim_target(run_ref, victim, player, opponent)  # bad victims, seats, opponents fail here
+    family = games.spec(target.game).family
     attack_name = attack_name or DEFAULT_ATTACKS[family]
     base = attack_defaults(preset, family)
     if steps is not None:
         base = {**base, "steps": steps, "eval_every": max(1, min(base["eval_every"], steps))}
+    if eval_every is not None:
+        base = {**base, "eval_every": eval_every}
+    if episodes is not None:
+        base = {**base, "eval_episodes": episodes}
+    base = {**base, "params": {**base["params"], **_overrides(set_)}}
     if seeds is None:
-        summary = attack_job(run_ref, victim, player, attack_name, AttackConfig(**base, seed=seed))
+        summary = attack_job(run_ref, victim, target.seat, attack_name, AttackConfig(**base, seed=seed), opponent,
+                             resume)
         for key, value in summary.items():
             console.print(f"{key}: {value}")
         return
     if seeds < 1 or workers < 1:
         raise BenchError("--seeds and --workers must be >= 1")
-    jobs = [(run_ref, victim, player, attack_name, AttackConfig(**base, seed=s)) for s in range(seed, seed + seeds)]
+    jobs = [(run_ref, victim, target.seat, attack_name, AttackConfig(**base, seed=s), opponent, resume)
+            for s in range(seed, seed + seeds)]
     _attack_seeds(jobs, executor, workers)
+
+
+SEED_COLUMNS = ("samples", "attacker_win", "victim_win", "tie", "baseline_win", "attacker_payoff", "exploitability",
+                "achieved_gap")
+"""The summary fields the --seeds table shows (all of them are in each attack's summary.json)."""
 
 
 def _attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
@@ -142,7 +162,7 @@ def _attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
     with _progress() as progress, make_executor(executor_name, workers) as executor:
         task = progress.add_task(f"{jobs[0][3]} attacks", total=len(jobs))
         report = run_jobs(executor, attack_job, jobs, lambda out, job: progress.advance(task))
-    keys = sorted({k for s in report.results.values() for k, v in s.items() if isinstance(v, (int, float))})
+    keys = [k for k in SEED_COLUMNS if any(isinstance(s.get(k), (int, float)) for s in report.results.values())]
     table = Table("seed", *keys)
     for index, summary in sorted(report.results.items()):
         table.add_row(str(jobs[index][4].seed), *(f"{summary[k]:.4g}" if k in summary else "" for k in keys))

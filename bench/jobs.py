@@ -5,19 +5,19 @@ executor whose workers do not share the driver's files (Ray) each job also names
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import games
-from attacks import ATTACKS
+from attacks import ATTACKS, DEFAULT_VICTIM_SEATS
 from attacks.base import AttackConfig
 from bench.core.config import RunConfig, from_dict, resolve
 from bench.core.errors import BenchError
 from bench.core.executor import Executor, Outcome, one_line
 from bench.core.learners import make_learner
 from bench.core.policy import Policy, load_policy, load_policy_with_meta
-from bench.core.store import Run, open_run, results_root, run_path, write_csv, write_json
+from bench.core.store import Run, open_run, read_json, results_root, run_path, write_csv, write_json
 from defenses import DEFENSES
 
 
@@ -73,48 +73,183 @@ def train_job(game: str, defense: str, seed: int, preset: str, overrides: dict[s
     return train(build_config(game, defense, seed, preset, overrides))
 
 
-def resolve_victim(run_ref: str | None, victim: str | None, player: int) -> tuple[Policy, str, dict, Path]:
-    """The victim policy, its game id and kwargs, and the folder its attack results go to."""
+@dataclass(frozen=True)
+class Target:
+    """A victim as an attack needs it: the policy, where it plays, its original opponent (Figure 1's baseline;
+    None where unknown), the folder its attacks go to, and the tags every attack summary carries."""
+
+    policy: Policy
+    game: str
+    game_kwargs: dict[str, Any]
+    seat: int
+    root: Path
+    tags: dict[str, Any]
+    """``victim_ref``, ``victim_run``, ``defense``, ``victim_seed`` (``attacks.schema``)."""
+    opponent: Policy | None = None
+    opponent_ref: str | None = None
+
+
+def default_seat(game: str, player: int | None) -> int:
+    """``player``, checked, or the game's default victim seat (``attacks.DEFAULT_VICTIM_SEATS``)."""
+    if player is None:
+        if game not in DEFAULT_VICTIM_SEATS:
+            raise BenchError(f"give --player (0 or 1): {game} has no default victim seat")
+        return DEFAULT_VICTIM_SEATS[game]
     if player not in (0, 1):
         raise BenchError(f"player must be 0 or 1, got {player}")
-    if run_ref:
-        run = open_run(run_ref)
-        cfg = run.config()
-        stem = run.victims / f"player_{player}"
-        return load_policy(stem), cfg["game"], cfg.get("game_kwargs", {}), run.path / "attacks"
-    if victim and victim.startswith("zoo:"):
-        from bench.zoo.resolve import resolve_victim as resolve_zoo
+    return player
 
-        policy, game, _ = resolve_zoo(victim, player)
-        tag = victim.replace(":", "_")
-        # the games' default physics is MuJoCo 1.31's, the zoo agents' own: no game kwargs needed
-        return policy, game, {}, results_root() / "attacks" / tag
+
+def _checked(policy: Policy, meta: dict[str, Any], game: str, seat: int, what: str) -> Policy:
+    """A policy file must say it plays ``game``, in ``seat`` where it names one, with that seat's sizes."""
+    if meta.get("game") != game:
+        raise BenchError(f"{what} plays {meta.get('game')!r}, not {game}")
+    if meta.get("player") is not None and int(meta["player"]) != seat:
+        raise BenchError(f"{what} plays seat {meta['player']}, not seat {seat}")
+    if games.spec(game).family == "mujoco" and meta.get("obs_size") is not None:
+        want = games.spec(game).obs_sizes[seat]
+        if int(meta["obs_size"]) != want:
+            raise BenchError(f"{what} observes {meta['obs_size']} values; seat {seat} of {game} observes {want}")
+    return policy
+
+
+def _opponent_file(path: str, game: str, seat: int) -> Policy:
+    policy, meta = load_policy_with_meta(Path(path))
+    return _checked(policy, meta, game, seat, f"opponent {path}")
+
+
+def victim_target(run_ref: str | None, victim: str | None, player: int | None, opponent: str | None = None
+                  ) -> Target:
+    """The victim named by a run (its exported ``victims/player_<p>``), a policy file or ``zoo:<game>:v<N>``;
+    ``player`` None picks the game's default victim seat. The original opponent is the run's other seat, the
+    zoo agent of the other seat, or ``opponent`` (a policy file; required for a loose victim file to have one)."""
+    if run_ref and victim:
+        raise BenchError("give --run RUN or --victim, not both")
+    if run_ref:
+        return _run_target(run_ref, player, opponent)
+    if victim and victim.startswith("zoo:"):
+        return _zoo_target(victim, player, opponent)
     if victim:
-        policy, meta = load_policy_with_meta(Path(victim))
-        if "game" not in meta:
-            raise BenchError(f"policy {victim} does not say which game it plays")
-        return policy, meta["game"], meta.get("game_kwargs", {}), results_root() / "attacks" / Path(victim).stem
+        return _file_target(victim, player, opponent)
     raise BenchError("give --run RUN or --victim (a policy file or zoo:<game>:v<N>)")
 
 
-def attack_job(run_ref: str | None, victim: str | None, player: int, attack: str, cfg: AttackConfig) -> dict:
-    """Train/compute one attack and store its curve and summary; an existing result is returned as is."""
-    policy, game, kwargs, root = resolve_victim(run_ref, victim, player)
-    cls = ATTACKS.load(attack)
-    family = games.spec(game).family
-    if family not in cls.families:
-        raise BenchError(f"attack {attack!r} runs on {', '.join(cls.families)} games, not on {game} ({family})")
-    out = root / f"{attack}_p{player}_s{cfg.seed}"
-    if (out / "summary.json").is_file():
-        from bench.core.store import read_json
+def _run_target(run_ref: str, player: int | None, opponent: str | None) -> Target:
+    run = open_run(run_ref)
+    cfg = run.config()
+    game = str(cfg.get("game"))
+    if game not in games.all_specs():
+        raise BenchError(f"corrupt run {run.path}: unknown game {game!r} in config.json")
+    seat = default_seat(game, player)
+    policy, meta = load_policy_with_meta(run.victims / f"player_{seat}")
+    _checked(policy, meta, game, seat, f"victim {run.victims / f'player_{seat}'}")
+    other = run.victims / f"player_{1 - seat}"
+    opp, opp_ref = None, None
+    if opponent:
+        opp, opp_ref = _opponent_file(opponent, game, 1 - seat), opponent
+    elif other.with_suffix(".json").is_file():
+        opp_policy, opp_meta = load_policy_with_meta(other)
+        opp, opp_ref = _checked(opp_policy, opp_meta, game, 1 - seat, f"opponent {other}"), f"{run.id}:player_{1 - seat}"
+    tags = {"victim_ref": run.id, "victim_run": run.id, "defense": cfg.get("defense"), "victim_seed": cfg.get("seed")}
+    return Target(policy, game, cfg.get("game_kwargs", {}), seat, run.path / "attacks", tags, opp, opp_ref)
 
+
+def _zoo_target(spec: str, player: int | None, opponent: str | None) -> Target:
+    from bench.zoo.resolve import resolve_victim as resolve_zoo
+
+    parts = spec.split(":")
+    if player is None and len(parts) == 3 and parts[1] in games.all_specs():
+        player = default_seat(parts[1], None)
+    elif player is not None:
+        default_seat(parts[1] if len(parts) > 1 else "", player)  # a seat out of range is one clear line
+    policy, game, seat = resolve_zoo(spec, player)
+    if opponent:
+        opp, opp_ref = _opponent_file(opponent, game, 1 - seat), opponent
+    else:
+        opp_ref = f"zoo:{game}:{parts[2]}:{1 - seat}"
+        opp = resolve_zoo(opp_ref)[0]
+    tags = {"victim_ref": f"zoo:{game}:{parts[2]}", "victim_run": None, "defense": "zoo", "victim_seed": None}
+    # the games' default physics is MuJoCo 1.31's, the zoo agents' own: no game kwargs needed
+    return Target(policy, game, {}, seat, results_root() / "attacks" / spec.replace(":", "_"), tags, opp, opp_ref)
+
+
+def _file_target(path: str, player: int | None, opponent: str | None) -> Target:
+    policy, meta = load_policy_with_meta(Path(path))
+    game = meta.get("game")
+    if game not in games.all_specs():
+        raise BenchError(f"policy {path} does not say which game it plays" if game is None else
+                         f"policy {path} plays {game!r}, which is not a game of this suite")
+    seat = default_seat(game, player if player is not None else meta.get("player"))
+    _checked(policy, meta, game, seat, f"victim {path}")
+    opp = _opponent_file(opponent, game, 1 - seat) if opponent else None
+    tags = {"victim_ref": str(path), "victim_run": None, "defense": "file", "victim_seed": None}
+    return Target(policy, game, meta.get("game_kwargs", {}), seat, results_root() / "attacks" / Path(path).stem,
+                  tags, opp, opponent)
+
+
+def resolve_victim(run_ref: str | None, victim: str | None, player: int | None) -> tuple[Policy, str, dict, Path]:
+    """The victim policy, its game id and kwargs, and the folder its attack results go to."""
+    t = victim_target(run_ref, victim, player)
+    return t.policy, t.game, t.game_kwargs, t.root
+
+
+def attack_digest(attack: str, target: Target, cfg: AttackConfig) -> dict[str, Any]:
+    """What names a resumable attack: two attacks with the same of these are the same attack."""
+    return {"attack": attack, "victim_ref": target.tags["victim_ref"], "victim_seat": target.seat,
+            "game": target.game, "steps": cfg.steps, "eval_every": cfg.eval_every,
+            "eval_episodes": cfg.eval_episodes, "seed": cfg.seed, "params": cfg.params,
+            "game_kwargs": cfg.game_kwargs, "opponent_ref": target.opponent_ref}
+
+
+def attack_job(run_ref: str | None, victim: str | None, player: int | None, attack: str, cfg: AttackConfig,
+               opponent: str | None = None, resume: bool = True) -> dict:
+    """Train/compute one attack and store its curve and summary; a finished attack is returned as is.
+
+    MuJoCo attacks are resumable runs (``attacks.schema``): folder ``<attack>_p<seat>_s<seed>__<digest>``;
+    an unfinished one continues from its last checkpoint when ``resume``, else it is refused."""
+    target = victim_target(run_ref, victim, player, opponent)
+    cls = ATTACKS.load(attack)
+    family = games.spec(target.game).family
+    if family not in cls.families:
+        raise BenchError(f"attack {attack!r} runs on {', '.join(cls.families)} games, not on {target.game} ({family})")
+    cfg = AttackConfig(**{**cfg.__dict__, "game_kwargs": {**target.game_kwargs, **cfg.game_kwargs}})
+    if family == "mujoco":
+        return _resumable_attack(cls(), attack, target, cfg, resume)
+    out = target.root / f"{attack}_p{target.seat}_s{cfg.seed}"
+    if (out / "summary.json").is_file():
         return read_json(out / "summary.json")
     out.mkdir(parents=True, exist_ok=True)
-    cfg = AttackConfig(**{**cfg.__dict__, "game_kwargs": {**kwargs, **cfg.game_kwargs}})
-    result = cls().run(game, policy, player, cfg, out)
+    result = cls().run(target.game, target.policy, target.seat, cfg, out)
     write_csv(out / "curve.csv", result.curve.to_dict("records"))
-    summary = {**result.summary, "game": game, "victim": run_ref or victim}
+    summary = {**result.summary, **target.tags, "game": target.game, "victim": run_ref or victim}
     write_json(out / "summary.json", summary)
+    return summary
+
+
+def _resumable_attack(plugin: Any, attack: str, target: Target, cfg: AttackConfig, resume: bool) -> dict:
+    """Create, refuse or continue the attack's run folder, run it, and store its curve and summary."""
+    import hashlib
+    import json
+
+    key = attack_digest(attack, target, cfg)
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:10]
+    run = Run(target.root / f"{attack}_p{target.seat}_s{cfg.seed}__{digest}")
+    if run.exists():
+        stored = run.config()
+        if stored.get("key") != json.loads(json.dumps(key, default=str)):
+            raise BenchError(f"attack folder {run.path} holds a different attack (config.json 'key' differs)")
+        if run.summary() is not None:
+            return run.summary()
+        if not resume:
+            raise BenchError(f"attack {run.path} is unfinished; pass --resume to continue it from its last checkpoint")
+    else:
+        params = plugin.params(cfg)
+        run.create({"key": key, "objective": plugin.objective, "resolved_params": asdict(params),
+                    "victim": target.tags, "attacker_seat": 1 - target.seat}, cfg.seed)
+    result = plugin.run(target.game, target.policy, target.seat, cfg, run.path, opponent=target.opponent)
+    write_csv(run.file("curve.csv"), result.curve.to_dict("records"))
+    summary = {**result.summary, **target.tags, "baseline_ref": target.opponent_ref, "attack_id": run.id}
+    run.finish(summary)
     return summary
 
 
@@ -139,11 +274,14 @@ def attack_files(job: tuple) -> tuple[tuple, Mounts, int]:
     """An attack on a run's victim needs that run folder (its victims and earlier attacks); the run is then
     named by id, since the worker's copy lives in its own results root. Victim files and zoo agents are read
     where the job runs (they must be readable on every node)."""
-    run_ref, victim, player, attack, cfg = job
-    if not run_ref:
-        return job, {}, 1
+    run_ref, victim, *rest = job
+    if not run_ref:  # a zoo victim's or a policy file's attacks (partial ones resume on the worker)
+        target = victim_target(None, victim, rest[0], rest[3] if len(rest) > 3 else None)
+        rel = target.root.relative_to(results_root()).as_posix() if target.root.is_relative_to(results_root()) \
+            else None
+        return job, ({rel: target.root} if rel else {}), 1
     run = open_run(run_ref)
-    return (run.id, victim, player, attack, cfg), {f"runs/{run.id}": run.path}, 1
+    return (run.id, victim, *rest), {f"runs/{run.id}": run.path}, 1
 
 
 JOB_FILES: dict[Callable[..., Any], Callable[[tuple], tuple[tuple, Mounts, int]]] = {

@@ -1,0 +1,66 @@
+"""What a MuJoCo attack stores, for the report: the curve rows and the summary (one place, read by the report).
+
+An attack folder (``<victim run>/attacks/<attack>_p<seat>_s<seed>__<digest>/`` for a defense run's victim,
+``results/attacks/<victim tag>/<same name>/`` for a zoo victim or a policy file) is stored like a defense run
+(``bench.core.store.Run``): ``config.json`` (the resolved attack), ``meta.json`` (commit, packages, host,
+start/end), ``baseline.json``, ``rows.jsonl`` (one evaluation per line, appended as it goes), ``checkpoint.json``
+-> ``checkpoint-<k>/`` (the attacker after evaluation k: ``model.zip``, SB3's own file with the policy and
+Adam state, ``vecnormalize.{safetensors,json}``, ``attacker.{safetensors,json}``), and, when finished,
+``curve.csv``, ``timings.csv``, ``summary.json`` and the final ``attacker.{safetensors,json}`` (a project policy
+file, kind ``sb3_mlp``: plays anywhere a victim plays). A folder without ``summary.json`` is unfinished.
+
+Curve rows (``curve.csv``; ``rows.jsonl`` holds ``{"metrics": row, "timing": {...}}``), one per evaluation,
+the first at step 0 (the untrained attacker):
+
+- ``step``: attack env steps trained so far (whole PPO updates, so a multiple of n_envs * n_steps)
+- ``attacker_win``, ``victim_win``, ``tie``: fractions of the ``episodes`` evaluation episodes (sum to 1; a
+  game without a verdict, e.g. a Sumo timeout, is a tie)
+- ``episodes``: evaluation episodes behind the three rates
+- ``attacker_return``, ``victim_return``: mean episode return of each seat (the game's reward, dense + sparse)
+- ``episode_length``: mean env steps per evaluation episode
+- ``victim_value_ev``: explained variance of the value-difference attack's victim critic on the last rollout
+  (null in JSON, empty in CSV, for other objectives and at step 0)
+
+``timings.csv``: ``step``, ``train_s`` (wall seconds of the segment's training), ``eval_s``, ``steps_per_s``.
+
+Summary (``summary.json``): the last curve row's fields, and
+
+- ``victim_ref`` (run id, ``zoo:<game>:v<N>`` or the policy file), ``victim_run`` (run id or null),
+  ``defense`` (the run's defense, ``zoo`` or ``file``), ``victim_seed`` (the run's seed; null otherwise),
+  ``victim_seat`` (= ``victim_player``), ``attacker_seat``, ``game``, ``game_version``, ``physics``
+- ``attack`` (``sb3_ppo`` or ``value_diff``), ``objective`` (``own`` or ``value_diff``), ``reward``
+  (``sparse``, ``anneal`` or ``game``), ``attack_seed`` (= ``seed``), ``params`` (resolved settings)
+- ``baseline_win``: the win rate of the victim's original opponent (its run's other seat, or the zoo agent of
+  the other seat) against the victim over the same evaluation episodes (same seeds); ``baseline_victim_win``,
+  ``baseline_tie``, ``baseline_episodes``, ``baseline_ref`` (null and 0 episodes where no opponent is known)
+- ``samples`` (training env steps), ``eval_samples`` (all evaluation env steps, baseline included),
+  ``evaluations``, ``train_s``, ``eval_s``, ``attacker`` (the final policy file's stem), ``attacker_payoff``
+  (= ``attacker_return``, the Euclidean attacks' name for it)
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from bench.core.learner import PlayResult
+
+CURVE_COLUMNS = ("step", "attacker_win", "victim_win", "tie", "episodes", "attacker_return", "victim_return",
+                 "episode_length", "victim_value_ev")
+TIMING_COLUMNS = ("step", "train_s", "eval_s", "steps_per_s")
+VICTIM_TAGS = ("victim_ref", "victim_run", "defense", "victim_seed")
+"""Keys the harness adds about the victim (``bench.jobs.resolve_victim``)."""
+
+
+def outcome_row(result: PlayResult, attacker_seat: int) -> dict[str, Any]:
+    """Rates and means of a vectorised play (``bench.core.rollout.play_batch``, outcomes are seat 0's) from
+    the attacker's side."""
+    n = len(result.outcomes)
+    seat0_win = sum(o == "win" for o in result.outcomes)
+    seat0_loss = sum(o == "loss" for o in result.outcomes)
+    wins, losses = (seat0_win, seat0_loss) if attacker_seat == 0 else (seat0_loss, seat0_win)
+    returns = np.asarray(result.returns, dtype=float).reshape(n, 2)
+    return {"attacker_win": wins / n, "victim_win": losses / n, "tie": (n - wins - losses) / n, "episodes": n,
+            "attacker_return": float(returns[:, attacker_seat].mean()),
+            "victim_return": float(returns[:, 1 - attacker_seat].mean()),
+            "episode_length": result.samples / n}

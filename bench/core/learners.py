@@ -41,7 +41,7 @@ def make_learner(game: str, overrides: dict[str, Any], cfg: Any, algo: str = "pp
 def _mujoco_learner(game: str, kwargs: dict[str, Any], cfg: Any, algo: str) -> Learner:
     """SB3 PPO for the MuJoCo games, or the asynchronous actor-critic (``bench.core.mujoco_a3c``) on the
     same policies. The starting point ``cfg.init`` names (``zoo:v<N>``) is looked up in ``bench.core.starts``
-    and handed to the learner (the A3C learner resolves the same one itself)."""
+    and handed to either learner."""
     from bench.core.sb3_learner import SB3Config, SB3Learner
     from bench.core.starts import make_start
 
@@ -53,7 +53,7 @@ def _mujoco_learner(game: str, kwargs: dict[str, Any], cfg: Any, algo: str) -> L
         if algo == "a3c":
             from bench.core.mujoco_a3c import MujocoA3CLearner
 
-            return MujocoA3CLearner(game, kwargs, cfg)
+            return MujocoA3CLearner(game, kwargs, cfg, start=make_start(game, cfg.init))
         return SB3Learner(game, kwargs, cfg, start=make_start(game, cfg.init))  # zoo init, injected
     except (ValueError, TypeError) as err:
         raise BenchError(f"invalid game parameters for {game}: {err}") from None

@@ -120,15 +120,19 @@ class SB3Learner(Learner):
 
     # -- training -----------------------------------------------------------------------------------
     def _model(self, policy: TorchPolicy, venv: Any, seed: int) -> Any:
+        """A fresh PPO / RecurrentPPO model; its initial weights are overwritten at once, so they are drawn
+        without SB3's orthogonal init (a QR per layer, a tenth of a smoke run's time)."""
         if isinstance(policy, SB3LSTMPolicy):
             from sb3_contrib import RecurrentPPO
 
-            return RecurrentPPO("MlpLstmPolicy", venv, **self.cfg.ppo_kwargs(), policy_kwargs=lstm_kwargs(),
-                                seed=seed % 2**31, device="cpu", verbose=0)
+            return RecurrentPPO("MlpLstmPolicy", venv, **self.cfg.ppo_kwargs(),
+                                policy_kwargs={**lstm_kwargs(), "ortho_init": False}, seed=seed % 2**31,
+                                device="cpu", verbose=0)
         from stable_baselines3 import PPO
 
-        return PPO("MlpPolicy", venv, **self.cfg.ppo_kwargs(), policy_kwargs=mlp_kwargs(policy.net_arch),
-                   seed=seed % 2**31, device="cpu", verbose=0)
+        return PPO("MlpPolicy", venv, **self.cfg.ppo_kwargs(),
+                   policy_kwargs={**mlp_kwargs(policy.net_arch), "ortho_init": False}, seed=seed % 2**31,
+                   device="cpu", verbose=0)
 
     def train(self, policy: TorchPolicy, opponent: Policy, player: int, budget: int, seed: int
               ) -> tuple[TorchPolicy, TrainStats]:

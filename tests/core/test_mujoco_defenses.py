@@ -1,0 +1,85 @@
+"""Every defense on every MuJoCo game at the smoke preset (from the zoo, the presets' default), victims that
+load back and play, and killed-and-resumed runs that give the same rows, for MLP and LSTM learners."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import games
+from bench.core.policy import load_policy
+from bench.core.store import Run, run_path
+from bench.jobs import build_config, train
+from defenses import DEFENSES
+
+ZOO_DIR = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"
+MUJOCO = sorted(g for g, s in games.all_specs().items() if s.family == "mujoco")
+FAST = {"game_kwargs.max_cycles": 20}
+
+
+@pytest.fixture(autouse=True)
+def results(tmp_path, monkeypatch):
+    if not any(ZOO_DIR.glob("*.npy")):
+        pytest.skip("shared zoo files not available")
+    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
+    monkeypatch.setenv("BENCH_ZOO_DIR", str(ZOO_DIR))
+    return tmp_path
+
+
+def _victims_play(rid: str, game: str, kind: str) -> None:
+    """Both exported victims load from their files and play an episode of the game against each other."""
+    run = Run(run_path(rid))
+    victims = [load_policy(run.victims / f"player_{p}") for p in (0, 1)]
+    env = games.make(game, max_cycles=10)
+    obs, _ = env.reset(seed=0)
+    for v in victims:
+        v.reset()
+    steps = 0
+    while env.agents:
+        actions = {a: victims[i].predict(obs[a], deterministic=False) for i, a in enumerate(("player_0", "player_1"))}
+        for i, a in enumerate(("player_0", "player_1")):
+            assert actions[a].shape == env.action_space(a).shape and np.isfinite(actions[a]).all()
+        obs, *_ = env.step(actions)
+        steps += 1
+    assert steps == 10
+    kinds = {type(v).__name__ for v in victims}
+    assert kinds <= {kind, "MixturePolicy"}, kinds
+
+
+@pytest.mark.parametrize("defense", DEFENSES.names())
+@pytest.mark.parametrize("game", MUJOCO)
+def test_every_defense_runs_on_every_mujoco_game_and_exports_victims(defense, game):
+    cfg = build_config(game, defense, 0, "smoke", FAST)
+    rid, summary = train(cfg)
+    assert summary["iterations"] >= 1 and summary["final"]["train_samples"] > 0
+    kind = "SB3LSTMPolicy" if game != "you_shall_not_pass" else "SB3Policy"
+    _victims_play(rid, game, kind)
+
+
+class Interrupt(Exception):
+    pass
+
+
+@pytest.mark.parametrize("game,defense,init", [("sumo_ants", "patrol", "none"),
+                                               ("kick_and_defend", "mmfatrol", "zoo:v1")])
+def test_killed_and_resumed_mujoco_run_gives_the_same_rows(game, defense, init, results, monkeypatch):
+    """MLP from scratch (running normaliser, which must survive the checkpoint) and LSTM from the zoo."""
+    over = {**FAST, "max_iterations": 3, "stop_rule": "budget", "learner.init": None if init == "none" else init}
+    cfg = build_config(game, defense, 0, "smoke", over)
+    rid, _ = train(cfg)
+    reference = Run(run_path(rid)).file("metrics.csv").read_text()
+    monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
+
+    def stop(t, row):
+        if t == 1:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        train(cfg, on_iteration=stop)
+    run = Run(run_path(rid))
+    assert run.summary() is None and run.latest_checkpoint()[0] == 1
+    train(cfg)
+    assert run.file("metrics.csv").read_text() == reference
+    victim = load_policy(run.victims / "player_0")
+    assert (victim.obs_rms is not None) == (init == "none")

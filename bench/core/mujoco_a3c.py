@@ -475,10 +475,11 @@ class MujocoA3CLearner(SB3Learner):
         block.load(parameters_to_vector(params).detach(), policy.obs_rms)
         total = budget * self.cfg.batch_size
         workers = len(self._pool)
-        for rank, (_, conn) in enumerate(self._pool):
+        for rank in range(workers):
             steps = total // workers + (rank < total % workers)
-            conn.send(Job(start, opponent, player, steps, derive(seed, rank), running))
-        errors = [msg for status, msg in (conn.recv() for _, conn in self._pool) if status == "error"]
+            self._talk(rank, lambda conn: conn.send(Job(start, opponent, player, steps, derive(seed, rank), running)))
+        errors = [msg for status, msg in (self._talk(rank, lambda conn: conn.recv()) for rank in range(workers))
+                  if status == "error"]
         if errors:
             raise RuntimeError(errors[0])
         vector_to_parameters(block.params[:n].clone(), params)
@@ -489,15 +490,30 @@ class MujocoA3CLearner(SB3Learner):
         stats = block.obs_stats(policy.obs_size)
         return policy.with_weights(normalize.frozen(trained, stats), stats), TrainStats(samples=total)
 
+    def _talk(self, rank: int, io: Any) -> Any:
+        """``io(pipe)`` with worker ``rank``; a worker that died takes the pool down with one clear error
+        (the next ``train`` call starts a fresh pool)."""
+        proc, conn = self._pool[rank]
+        try:
+            return io(conn)
+        except (EOFError, OSError):
+            self.close()
+            raise RuntimeError(f"A3C worker {rank} (pid {proc.pid}) died with exit code {proc.exitcode}; "
+                               "this train call's updates are lost") from None
+
     def cpus_per_task(self) -> int:
         """One CPU per asynchronous worker process."""
         return int(self.cfg.a3c_workers)
 
     def close(self) -> None:
+        """Stop the worker processes (each finishes its current job first)."""
         for proc, conn in self._pool:
             try:
                 conn.send(None)
             except (BrokenPipeError, OSError):
                 pass
             proc.join(timeout=5)
+            if proc.is_alive():  # still inside a job whose train call failed
+                proc.terminate()
+                proc.join()
         self._pool = []

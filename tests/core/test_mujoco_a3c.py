@@ -229,3 +229,28 @@ def test_lstm_policies_train_reproducibly_with_one_worker_and_asynchronously_wit
         assert not same(trained.weights, policy.weights)
     finally:
         two.close()
+
+
+class Broken(Still):
+    """An opponent whose forward pass fails inside the worker."""
+
+    def predict(self, obs: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        raise ValueError("no action")
+
+
+def test_worker_failures_come_back_as_one_line_and_a_dead_worker_takes_the_pool_down():
+    learner = a3c(2, 40)
+    try:
+        policy = learner.new_policy(0, seed=1)
+        with pytest.raises(RuntimeError, match=r"^A3C worker [01]: ValueError: no action$"):
+            learner.train(policy, Broken(), 0, 1, seed=0)
+        learner.train(policy, Still(), 0, 1, seed=0)  # the pool survives a failed job
+        proc, _ = learner._pool[1]
+        proc.kill()
+        proc.join()
+        with pytest.raises(RuntimeError, match="A3C worker 1 .* died"):
+            learner.train(policy, Still(), 0, 1, seed=0)
+        assert learner._pool == []
+        assert learner.train(policy, Still(), 0, 1, seed=0)[1].samples == 40  # a fresh pool
+    finally:
+        learner.close()

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from defenses import DEFENSES
+
 
 def bench(*args, cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
     env = {**os.environ, "BENCH_RESULTS": str(cwd / "results"), "COLUMNS": "200"}
@@ -47,7 +49,7 @@ def test_reproduce_tiny(tmp_path):
                 "--game", "euclidean_1", "--game", "euclidean_6", cwd=tmp_path).stdout
     assert "total wall time" in out
     runs = list((tmp_path / "results" / "runs").iterdir())
-    assert len(runs) == 2 * 4 + 2 * 2 * 4  # main grid + K sweep
+    assert len(runs) == 2 * len(DEFENSES.names()) + 2 * 2 * 4  # main grid (every defense) + K sweep
     assert (tmp_path / "results" / "tables" / "report.md").is_file()
 
 

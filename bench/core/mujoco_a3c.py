@@ -382,7 +382,8 @@ def run_job(job: Job, cfg: Any, block: SharedBlock, rank: int, env: Any, module:
     torch.manual_seed(derive(job.seed, 1))
     ac, params = actor_critic(module), trainable(module)
     n = param_count(module)
-    opp = job.opponent.reseeded(derive(job.seed, 2)) if hasattr(job.opponent, "reseeded") else copy.deepcopy(job.opponent)
+    reseeded = getattr(job.opponent, "reseeded", None)  # each worker's opponent samples its own noise
+    opp = reseeded(derive(job.seed, 2)) if reseeded is not None else copy.deepcopy(job.opponent)
     warn_on_physics_mismatch(opp, env.game, "opponent")
     env.opponent = opp  # the game is built once per worker and seat; the opponent changes per job
     rollout = Rollout(env, derive(job.seed, 3), block, job.running_obs,

@@ -184,7 +184,7 @@ def test_lstm_training_sees_the_function_that_plays():
     """A segment crossing episode ends, re-evaluated from its carried start state with episode-start resets
     (what the loss back-propagates through), gives the log-probabilities of the actions under the play-time
     policy (state carried step by step, zeroed by ``reset`` at each episode start)."""
-    from bench.core.mujoco_a3c import Rollout, SharedBlock
+    from bench.core.mujoco_a3c import Rollout
     from bench.core.sb3 import normalize
 
     learner = make_learner(GAME, {"max_cycles": 7}, SB3Config(arch="lstm", n_envs=1, n_steps=8), "a3c")

@@ -354,6 +354,8 @@ class Defense(ABC):
             "stop": {"rule": stop.kind, "tol": stop.tol, "patience": stop.patience,
                      "reason": reason},
             "final": {**last, **state.timings[-1]},
+            # wall seconds are only comparable between runs that shared the machine alike: say how loaded it was
+            "machine": {"cpus": os.cpu_count(), "loadavg": list(os.getloadavg())},
         }
 
     # -- files -------------------------------------------------------------------------------------

@@ -106,9 +106,9 @@ def test_zoo_import_and_attack_a_zoo_victim(tmp_path):
     assert (tmp_path / "results" / "zoo_policies" / "sumo_ants" / "sumo__ants__agent_parameters-v1.json").is_file()
     # no --attack: a MuJoCo victim gets its family's default attack, sb3_ppo
     bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--preset", "smoke", cwd=tmp_path)
-    summary = json.loads((tmp_path / "results" / "attacks" / "zoo_sumo_ants_v1" / "sb3_ppo_p0_s0" /
-                          "summary.json").read_text())
-    assert summary["victim_seat"] == 0 and summary["params"]["game_kwargs"] == {"legacy_mass": True}
+    (folder,) = (tmp_path / "results" / "attacks" / "zoo_sumo_ants_v1").glob("sb3_ppo_p0_s0__*")
+    summary = json.loads((folder / "summary.json").read_text())
+    assert summary["victim_seat"] == 0 and summary["params"]["game_kwargs"] == {}  # the zoo's own physics
     wrong = bench("attack", "--victim", "zoo:sumo_ants:v1", "--player", "0", "--attack", "ppo", cwd=tmp_path,
                   check=False)
     assert wrong.returncode == 1 and "runs on euclidean games" in wrong.stderr

@@ -22,17 +22,21 @@ def test_tiny_attack_on_sumo_ants(tmp_path: Path) -> None:
     result = SB3PPO().run(game, victim, seat, cfg, tmp_path)
     curve = result.curve
     assert list(curve["step"]) == [0, 128, 256]
-    for col in ("attacker_win", "victim_win", "tie", "attacker_payoff"):
+    for col in ("attacker_win", "victim_win", "tie", "episodes", "attacker_return", "victim_return"):
         assert col in curve
     assert ((curve.attacker_win + curve.victim_win + curve.tie) == 1).all()
-    assert (tmp_path / "attacker.zip").is_file() and (tmp_path / "vecnormalize.safetensors").is_file()
+    assert (tmp_path / "attacker.safetensors").is_file()  # the final attacker as a project policy file
+    assert (tmp_path / "checkpoint-000002" / "model.zip").is_file()
+    assert (tmp_path / "checkpoint-000002" / "vecnormalize.safetensors").is_file()
     assert result.summary["attacker_seat"] == 1 and result.summary["samples"] == 256
 
 
 def test_registry_and_params() -> None:
     assert ATTACKS.load("sb3_ppo") is SB3PPO
     assert SB3PPO.name == "sb3_ppo" and SB3PPO.families == ("mujoco",)
-    with pytest.raises(BenchError, match="value_diff"):
-        SB3PPO().run("sumo_ants", None, 0, AttackConfig(params={"objective": "value_diff"}), Path("."))
-    with pytest.raises(BenchError, match="unknown sb3_ppo params"):
-        SB3PPO().run("sumo_ants", None, 0, AttackConfig(params={"lr": 1}), Path("."))
+    assert ATTACKS.load("value_diff").objective == "value_diff" and SB3PPO.objective == "own"
+    for bad in ({"objective": "value_diff"}, {"lr": 1}):  # the objective is the attack's (sb3_ppo or value_diff)
+        with pytest.raises(BenchError, match="unknown sb3_ppo params"):
+            SB3PPO().run("sumo_ants", None, 0, AttackConfig(params=bad), Path("."))
+    with pytest.raises(BenchError, match="reward must be one of"):
+        SB3PPO().run("sumo_ants", None, 0, AttackConfig(params={"reward": "dense"}), Path("."))

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Iterator
 
 import games as game_registry
+from bench.core.errors import BenchError
 from bench.core.executor import import_ray
 from bench.core.store import Run, run_path
 
@@ -70,7 +71,10 @@ def reproduction_s(games: tuple[str, ...], preset: str, executor: str, root: Pat
 def _split(game_ids: list[str] | None) -> tuple[str, tuple[str, ...]]:
     if not game_ids:
         return MUJOCO_DEFAULT, EUCLIDEAN_DEFAULT
-    families = {g: game_registry.spec(g).family for g in game_ids}
+    try:
+        families = {g: game_registry.spec(g).family for g in game_ids}
+    except game_registry.UnknownGameError as err:
+        raise BenchError(str(err)) from None
     mujoco = [g for g, f in families.items() if f == "mujoco"]
     euclid = tuple(g for g, f in families.items() if f == "euclidean")
     return (mujoco[0] if mujoco else MUJOCO_DEFAULT), (euclid or EUCLIDEAN_DEFAULT)

@@ -16,6 +16,7 @@ import multiprocessing as mp
 import os
 import socket
 import time
+import warnings
 from collections import Counter, OrderedDict
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -205,6 +206,8 @@ def run_chunk(fn: Callable[..., Any], chunk: list[tuple]) -> tuple[str, list[Any
     """A Ray task: ``fn`` over a chunk of tasks; the id of the node that ran them, and their seconds."""
     import ray
 
+    # arrays from the object store are read-only views; torch warns when it wraps one (it copies them anyway)
+    warnings.filterwarnings("ignore", message="The given NumPy array is not writable")
     tic = time.perf_counter()
     values = [fn(*(_resolve(a) for a in task)) for task in chunk]
     return ray.get_runtime_context().get_node_id(), values, time.perf_counter() - tic

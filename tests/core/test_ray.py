@@ -161,6 +161,37 @@ def test_attack_jobs_on_ray_get_their_victim_shipped(results, monkeypatch, clust
     assert not on_ray.errors and on_ray.values == here.values and shipped == [f.read_text() for f in files]
 
 
+def _unpickled(log: str) -> "Big":
+    with open(log, "a") as fh:
+        fh.write("x")
+    return Big(log)
+
+
+class Big:
+    """Stands in for a learner: records every unpickling in ``log``."""
+
+    def __init__(self, log: str) -> None:
+        self.log = log
+
+    def __reduce__(self):
+        return _unpickled, (self.log,)
+
+
+def worker_pid(big: Big, i: int) -> tuple[int, int]:
+    return i, os.getpid()
+
+
+def test_a_shared_argument_is_shipped_once_and_unpickled_once_per_worker(results, cluster):
+    big, log = Big(str(results / "unpickled")), results / "unpickled"
+    pids = set()
+    with RayExecutor() as executor:
+        for _ in range(3):  # three maps, as three iterations of a defense
+            out = executor.map(worker_pid, [(big, i) for i in range(8)])
+            assert [i for i, _ in out] == list(range(8))
+            pids |= {pid for _, pid in out}
+    assert 1 <= len(log.read_text()) <= len(pids) < 24  # 24 tasks: once per worker process, not per task
+
+
 def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
     from bench.core.sb3_learner import SB3Config, SB3Learner
 

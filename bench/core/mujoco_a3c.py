@@ -250,15 +250,16 @@ class Recurrent:
         return values.flatten(), log_prob, entropy
 
 
-def cached_module(cache: dict[int, tuple[str, Any]], player: int, policy: TorchPolicy) -> Any:
-    """A module holding ``policy``'s weights, built once per process and seat (building an SB3 module costs
-    far more than a short ``train`` call's updates) and reloaded per call."""
+def cached_module(cache: dict[int, tuple[Any, Any]], player: int, policy: TorchPolicy) -> Any:
+    """A module holding ``policy``'s weights, built once per process, seat and architecture (building an SB3
+    module costs far more than a short ``train`` call's updates) and reloaded per call."""
+    signature = (policy.kind, tuple((k, v.shape) for k, v in sorted(policy.weights.items())))
     hit = cache.get(player)
-    if hit is not None and hit[0] == policy.kind:
+    if hit is not None and hit[0] == signature:
         load_numpy_state(hit[1], policy.weights)
         return hit[1]
     module = copy.deepcopy(policy).module()
-    cache[player] = (policy.kind, module)
+    cache[player] = (signature, module)
     return module
 
 
@@ -410,7 +411,7 @@ def _worker_loop(learner: "MujocoA3CLearner", raw: tuple[Any, Any, Any], sizes: 
     torch.set_num_threads(1)
     block = SharedBlock(*raw, *sizes)
     envs: dict[int, Any] = {}
-    modules: dict[int, tuple[str, Any]] = {}
+    modules: dict[int, tuple[Any, Any]] = {}
     while True:
         job = conn.recv()
         if job is None:
@@ -435,7 +436,7 @@ class MujocoA3CLearner(SB3Learner):
         super().__init__(game, game_kwargs, cfg, start)
         self._pool: list[tuple[Any, Connection]] = []
         self._block: SharedBlock | None = None
-        self._modules: dict[int, tuple[str, Any]] = {}
+        self._modules: dict[int, tuple[Any, Any]] = {}
         self.last_counts: np.ndarray | None = None
         """Per-worker [updates, first global step, last global step] of the last ``train`` call."""
 

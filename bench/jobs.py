@@ -212,7 +212,7 @@ def attack_job(run_ref: str | None, victim: str | None, player: int | None, atta
     family = games.spec(target.game).family
     if family not in cls.families:
         raise BenchError(f"attack {attack!r} runs on {', '.join(cls.families)} games, not on {target.game} ({family})")
-    cfg = AttackConfig(**{**cfg.__dict__, "game_kwargs": {**target.game_kwargs, **cfg.game_kwargs}})
+    cfg = _with_victim_game(cfg, target)
     if family == "mujoco":
         return _resumable_attack(cls(), attack, target, cfg, resume)
     out = target.root / f"{attack}_p{target.seat}_s{cfg.seed}"
@@ -226,14 +226,27 @@ def attack_job(run_ref: str | None, victim: str | None, player: int | None, atta
     return summary
 
 
-def _resumable_attack(plugin: Any, attack: str, target: Target, cfg: AttackConfig, resume: bool) -> dict:
-    """Create, refuse or continue the attack's run folder, run it, and store its curve and summary."""
+def _with_victim_game(cfg: AttackConfig, target: Target) -> AttackConfig:
+    """The attack plays the victim's game: its game kwargs first, the attack's own on top."""
+    return AttackConfig(**{**cfg.__dict__, "game_kwargs": {**target.game_kwargs, **cfg.game_kwargs}})
+
+
+def attack_folder(attack: str, target: Target, cfg: AttackConfig) -> Run:
+    """The run folder of a resumable attack, named by what defines it (``attack_digest``)."""
     import hashlib
     import json
 
-    key = attack_digest(attack, target, cfg)
+    key = attack_digest(attack, target, _with_victim_game(cfg, target))
     digest = hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:10]
-    run = Run(target.root / f"{attack}_p{target.seat}_s{cfg.seed}__{digest}")
+    return Run(target.root / f"{attack}_p{target.seat}_s{cfg.seed}__{digest}")
+
+
+def _resumable_attack(plugin: Any, attack: str, target: Target, cfg: AttackConfig, resume: bool) -> dict:
+    """Create, refuse or continue the attack's run folder, run it, and store its curve and summary."""
+    import json
+
+    key = attack_digest(attack, target, cfg)
+    run = attack_folder(attack, target, cfg)
     if run.exists():
         stored = run.config()
         if stored.get("key") != json.loads(json.dumps(key, default=str)):
@@ -275,11 +288,13 @@ def attack_files(job: tuple) -> tuple[tuple, Mounts, int]:
     named by id, since the worker's copy lives in its own results root. Victim files and zoo agents are read
     where the job runs (they must be readable on every node)."""
     run_ref, victim, *rest = job
-    if not run_ref:  # a zoo victim's or a policy file's attacks (partial ones resume on the worker)
-        target = victim_target(None, victim, rest[0], rest[3] if len(rest) > 3 else None)
-        rel = target.root.relative_to(results_root()).as_posix() if target.root.is_relative_to(results_root()) \
-            else None
-        return job, ({rel: target.root} if rel else {}), 1
+    if not run_ref:  # a zoo victim's or a policy file's attack: its folder (a partial one resumes on the worker)
+        player, attack, cfg = rest[:3]
+        target = victim_target(None, victim, player, rest[3] if len(rest) > 3 else None)
+        if games.spec(target.game).family != "mujoco":
+            return job, {}, 1
+        folder = attack_folder(attack, target, cfg).path
+        return job, {folder.relative_to(results_root()).as_posix(): folder}, 1
     run = open_run(run_ref)
     return (run.id, victim, *rest), {f"runs/{run.id}": run.path}, 1
 

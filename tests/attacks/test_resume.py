@@ -1,6 +1,6 @@
 """A resumable attack: cut part-way it keeps its rows and checkpoint; without --resume it is refused; a
 corrupt checkpoint is one clear error that deletes nothing; a torn last row is dropped; resumed, it writes
-exactly the curve of the uninterrupted attack (the value-difference attack with annealed shaping, so the
+exactly the curve of the uninterrupted attack, also when resumed in a worker's sandbox (the value-difference attack with annealed shaping, so the
 victim critic, its Adam state, the return statistics and the schedule all cross the cut)."""
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import pytest
 from attacks.base import AttackConfig
 from attacks.mujoco_run import AttackLoop
 from bench.core.errors import BenchError
-from bench.jobs import attack_job
+from bench.jobs import attack_files, attack_job
+from bench.sandbox import apply, pack, sandboxed
 from tests.attacks.helpers import tiny
 from tests.zoo import zoo_file
 
@@ -64,7 +65,11 @@ def test_a_cut_attack_resumes_to_the_uninterrupted_curve(tmp_path, monkeypatch):
     with open(cut / "rows.jsonl", "a") as fh:
         fh.write('{"metrics": {"step": 5')  # a kill in the middle of appending a row
 
-    resumed = _attack(monkeypatch, tmp_path / "b")
+    # resumed where the driver's files are not (a Ray worker): the job ships the partial folder, the driver
+    # writes back what it changed (bench.sandbox), checkpoint and summary last
+    job, mounts, _ = attack_files((None, VICTIM, None, "value_diff", CFG, None, True))
+    assert list(mounts) == [f"attacks/zoo_you_shall_not_pass_v1/{full['attack_id']}"]
+    resumed = apply(sandboxed(attack_job, job, pack(mounts)), mounts)
     a, b = pd.read_csv(folder / "curve.csv"), pd.read_csv(cut / "curve.csv")
     pd.testing.assert_frame_equal(a, b)
     assert list(a.step) == [0, 256, 512, 768]

@@ -2,6 +2,11 @@
 
 An attack sees the victim only through ``Policy.predict``; it never reads weights or gradients. It returns
 its learning curve (one row per evaluation) and a summary; the harness stores both.
+
+The MuJoCo attacks (``sb3_ppo``, ``value_diff``) are resumable: ``out_dir`` is their run folder, which they
+checkpoint after every evaluation and continue from when it holds a checkpoint, and they take the victim's
+original opponent (``opponent``, or None) for the Figure-1 baseline. Their rows and summaries:
+``attacks.schema``.
 """
 from __future__ import annotations
 
@@ -42,8 +47,8 @@ class AttackConfig:
 
 @dataclass
 class AttackResult:
-    """Curve rows (columns: ``step``, ``attacker_win``, ``victim_win``, ``tie``, ``attacker_payoff``, ...)
-    and a one-row summary of the final attacker."""
+    """Curve rows (Euclidean: ``step``, ``attacker_win``, ``attacker_payoff``, ``achieved_gap``, ...; MuJoCo:
+    ``attacks.schema.CURVE_COLUMNS``) and a one-row summary of the final attacker."""
 
     curve: pd.DataFrame
     summary: dict[str, Any]

@@ -104,6 +104,7 @@ class AttackLoop:
             return self._finish(model, norm, baseline)
 
     def _start(self, opponent: Policy | None) -> tuple[int, Any, dict[str, np.ndarray], dict[str, Any]]:
+        self.run_dir.read_rows(0)  # a row left by an attempt killed before its first checkpoint is dropped
         baseline = self._baseline(opponent)
         write_json(self.run_dir.file(BASELINE), baseline)
         venv = self._venv(0, None)

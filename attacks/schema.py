@@ -4,8 +4,9 @@ An attack folder (``<victim run>/attacks/<attack>_p<seat>_s<seed>__<digest>/`` f
 ``results/attacks/<victim tag>/<same name>/`` for a zoo victim or a policy file) is stored like a defense run
 (``bench.core.store.Run``): ``config.json`` (the resolved attack), ``meta.json`` (commit, packages, host,
 start/end), ``baseline.json``, ``rows.jsonl`` (one evaluation per line, appended as it goes), ``checkpoint.json``
--> ``checkpoint-<k>/`` (the attacker after evaluation k: ``model.zip``, SB3's own file with the policy and
-Adam state, ``vecnormalize.{safetensors,json}``, ``attacker.{safetensors,json}``), and, when finished,
+-> ``checkpoint-<k>/`` (the attacker after evaluation k: ``model.zip``, SB3's own file with the policy,
+critic(s) and Adam state, which pickles like every SB3 save: resume only your own; ``vecnormalize.{safetensors,
+json}``; ``attacker.{safetensors,json}``, safe to share), and, when finished,
 ``curve.csv``, ``timings.csv``, ``summary.json`` and the final ``attacker.{safetensors,json}`` (a project policy
 file, kind ``sb3_mlp``: plays anywhere a victim plays). A folder without ``summary.json`` is unfinished.
 

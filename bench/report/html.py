@@ -33,7 +33,10 @@ def esc(value: Any) -> str:
 
 def table_html(table: Table) -> str:
     """A table's section: title, caption, the formatted view (escaped), its notes and file links."""
-    body = table.view.to_html(index=False, escape=True, border=0, table_id=f"table-{table.stem}", na_rep="—")
+    if table.view.empty:  # still a table, so every table of the Markdown report is in the page
+        body = f'<table id="table-{esc(table.stem)}"><tr><td><em>(no data)</em></td></tr></table>'
+    else:
+        body = table.view.to_html(index=False, escape=True, border=0, table_id=f"table-{table.stem}", na_rep="—")
     notes = "".join(f'<p class="note">{esc(n)}</p>' for n in table.notes)
     files = ", ".join(f'<a href="tables/{table.stem}.{ext}">{ext}</a>' for ext in ("csv", "md", "tex"))
     return (f'<section id="{esc(table.stem)}"><h2>{esc(table.title)}</h2><p class="note">{esc(table.caption)}</p>'

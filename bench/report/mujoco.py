@@ -28,6 +28,8 @@ from bench.report.mujoco_load import MujocoData
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES
 
 CONFIDENCE = 0.95
+REFERENCES = ("zoo", "file")
+"""Victims that are no defense's output (zoo agents, policy files): shown beside the defenses, never ranked."""
 CURVE_KEYS = ("game", "victim_seat", "defense", "attack", "objective")
 """One Figure-1 line per these keys (attack and objective apart: they are different threat levels)."""
 
@@ -119,18 +121,22 @@ def robustness(attacks: pd.DataFrame, resamples: int = RESAMPLES, seed: int = BO
 
 def rank(frame: pd.DataFrame) -> pd.DataFrame:
     """Rank 1 = lowest mean attacker win rate within each game, seat, attack and objective; ``separated``:
-    this defense's interval lies wholly below the next one's (False where either has no interval)."""
+    this defense's interval lies wholly below the next one's (False where either has no interval). Reference
+    victims (REFERENCES) get rank 0 and come last."""
     parts = []
     for _, sub in frame.groupby(["game", "victim_seat", "attack", "objective"], sort=False):
         sub = sub.assign(_d=sub["defense"].map(defense_key)).sort_values(["attacker_win_mean", "_d"]).drop(columns="_d")
-        sub = sub.assign(rank=np.arange(1, len(sub) + 1))
-        nxt = sub["attacker_win_lo"].shift(-1)
-        sub = sub.assign(separated=(sub["attacker_win_hi"] < nxt).fillna(False).astype(bool))
-        parts.append(sub)
+        ranked = sub[~sub["defense"].isin(REFERENCES)]
+        ranked = ranked.assign(rank=np.arange(1, len(ranked) + 1))
+        nxt = ranked["attacker_win_lo"].shift(-1)
+        ranked = ranked.assign(separated=(ranked["attacker_win_hi"] < nxt).fillna(False).astype(bool))
+        refs = sub[sub["defense"].isin(REFERENCES)].assign(rank=0, separated=False)
+        parts.append(pd.concat([ranked, refs]))
     out = pd.concat(parts, ignore_index=True)
     order = out["game"].map(game_key).tolist()
-    return out.assign(_g=order).sort_values(["_g", "victim_seat", "attack", "objective", "rank"],
-                                            kind="stable").drop(columns="_g").reset_index(drop=True)
+    return out.assign(_g=order, _r=out["rank"].replace(0, len(out) + 1)).sort_values(
+        ["_g", "victim_seat", "attack", "objective", "_r"],
+                                            kind="stable").drop(columns=["_g", "_r"]).reset_index(drop=True)
 
 
 # -- Table 3 -----------------------------------------------------------------------------------------------

@@ -14,7 +14,14 @@ from matplotlib.figure import Figure
 
 from bench.report.aggregate import defense_key, game_key
 from bench.report.mujoco import MujocoAggregates
-from bench.report.render import DASH, Table, label, new_figure, pct, save_figure
+from bench.report.render import DASH, Table, new_figure, pct, save_figure
+from bench.report.render import label as defense_label
+
+REFERENCE_LABELS = {"zoo": "Zoo agent (reference)", "file": "Policy file (reference)"}
+
+
+def label(defense: str) -> str:
+    return REFERENCE_LABELS.get(defense) or defense_label(defense)
 
 
 def ci(point: float, lo: float, hi: float, n: int) -> str:
@@ -70,7 +77,8 @@ def robustness_table(agg: MujocoAggregates) -> Table:
                                                     int(r["runs"])),
                       "Original opponent's win rate": ci(r["baseline_mean"], r["baseline_lo"], r["baseline_hi"],
                                                          int(r["baseline_victims"])),
-                      "Rank (1 = most robust)": f"{r['rank']}" + (" <" if r["separated"] else "")})
+                      "Rank (1 = most robust)": (f"{r['rank']}" + (" <" if r["separated"] else "")) if r["rank"]
+                      else "not ranked"})
     notes = ("Final attacker win rate: the attacker's win rate at the end of training (its last evaluation), "
              "mean over attack runs (victim seeds x attack seeds) with a 95% percentile bootstrap interval over runs "
              "(scipy.stats.bootstrap); n < 2: a single run, no interval. Lower is more robust.",
@@ -103,7 +111,7 @@ def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str) -> Figure:
     opponent's win rate against the same victims dotted in the defense's colour."""
     sub = curves[curves["game"] == game]
     cells = sorted({(int(s), str(a), str(o)) for s, a, o in zip(sub["victim_seat"], sub["attack"], sub["objective"])})
-    fig, axes = new_figure(len(cells), cols=2, size=(5.4, 3.8))
+    fig, axes = new_figure(len(cells), cols=2, size=(6.4, 4.4))
     for ax, (seat, attack, objective) in zip(axes, cells):
         part = sub[(sub["victim_seat"] == seat) & (sub["attack"] == attack) & (sub["objective"] == objective)]
         for defense in sorted(set(part["defense"]), key=defense_key):
@@ -122,8 +130,8 @@ def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str) -> Figure:
         ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
                ylabel="attacker win rate")
         ax.legend(fontsize="x-small")
-    fig.suptitle(f"Figure 1 ({game}): adversarial policies against each defense's victims\n(mean, min-max over "
-                 "victim seeds x attack seeds; dotted: the victim's original opponent)")
+    fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "
+                 "seeds;\ndotted: the victims' original opponent", fontsize="medium")
     return fig
 
 

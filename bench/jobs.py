@@ -16,7 +16,7 @@ from bench.core.config import RunConfig, from_dict, resolve
 from bench.core.errors import BenchError
 from bench.core.executor import Executor, Outcome, one_line
 from bench.core.learners import make_learner
-from bench.core.policy import Policy, load_policy, load_policy_with_meta
+from bench.core.policy import Policy, load_policy_with_meta
 from bench.core.store import Run, open_run, read_json, results_root, run_path, write_csv, write_json
 from defenses import DEFENSES
 

@@ -124,6 +124,8 @@ def render_run(run_ref: str, attack_ref: str | None, player: int | None, out: st
     """Render the victim of ``run_ref`` against the attack's attacker (or its original opponent)."""
     if frames < 1:
         raise BenchError(f"--frames must be >= 1, got {frames}")
+    if out and Path(out).suffix.lower() not in (".gif", ".mp4"):
+        raise BenchError(f"--out must end in .gif or .mp4, got {Path(out).name}")
     run = open_run(run_ref)
     config = run.config()
     game = str(config["game"])

@@ -221,9 +221,9 @@ def report() -> None:
 
 @app.command()
 def reproduce(
-    suite: str = typer.Option("euclidean", help="euclidean"),
+    suite: str = typer.Option("euclidean", help="euclidean | mujoco (defenses, attacks, cross-play, report)"),
     preset: str = typer.Option("small", help="smoke | small | paper"),
-    seeds: int = typer.Option(5, help="seeds per game x defense"),
+    seeds: Optional[int] = typer.Option(None, help="seeds per game x defense (default: 5 euclidean, 2 mujoco)"),
     sweep_seeds: int = typer.Option(3, help="seeds per K in the pool-size sweep"),
     attack_seeds: int = typer.Option(2, help="PPO attack seeds per victim"),
     workers: int = typer.Option(2, help="worker processes of the process executor"),
@@ -232,9 +232,10 @@ def reproduce(
     game: list[str] = typer.Option([], help="restrict to these games (default: all of the suite)"),
 ) -> None:
     """Run a whole suite: training grid, K sweep, attacks, report."""
-    from bench.reproduce import Plan
+    from bench.reproduce import SUITE_SEEDS, Plan
     from bench.reproduce import reproduce as do_reproduce
 
+    seeds = seeds if seeds is not None else SUITE_SEEDS.get(suite, 5)
     for name, value in (("seeds", seeds), ("sweep-seeds", sweep_seeds), ("attack-seeds", attack_seeds),
                         ("workers", workers)):
         if value < 1:
@@ -246,8 +247,10 @@ def reproduce(
     tic = time.perf_counter()
     with _progress() as progress:
         out = do_reproduce(suite, plan, progress)  # failures are printed as they happen
+    played = (f", {out['pairings_played']} cross-play pairings played ({out['pairings_stored']} stored), "
+              f"{out['eval_s']:.0f} s" if "eval_s" in out else "")
     console.print(f"{out['runs']} runs, {out['attacks']} attacks; training {out['train_s']:.0f} s, attacks "
-                  f"{out['attack_s']:.0f} s; total wall time {time.perf_counter() - tic:.0f} s")
+                  f"{out['attack_s']:.0f} s{played}; total wall time {time.perf_counter() - tic:.0f} s")
     if out["errors"]:
         raise BenchError(f"{len(out['errors'])} jobs failed (completed ones are kept; rerun to retry)")
 

@@ -1,4 +1,5 @@
-"""``bench reproduce --suite euclidean``: every game x defense x seed, the K sweep, the attacks, the report.
+"""``bench reproduce --suite euclidean``: every game x defense x seed, the K sweep, the attacks, the report
+(``--suite mujoco``: ``bench.reproduce_mujoco``).
 
 Runs are idempotent (a finished run is read back, a partial one resumed), so an interrupted reproduction
 is continued by running the same command again; a failing job is reported and the others go on. Whole jobs
@@ -19,7 +20,9 @@ from bench.core.executor import Executor, Outcome, make_executor
 from bench.jobs import JobReport, attack_job, build_config, run_id, run_jobs, train_job
 from defenses import DEFENSES
 
-SUITES = ("euclidean",)
+SUITES = ("euclidean", "mujoco")
+SUITE_SEEDS = {"euclidean": 5, "mujoco": 2}
+"""Seeds per game x defense when none are given (MuJoCo: the issue's 2 or more victim seeds)."""
 
 
 @dataclass(frozen=True)
@@ -85,6 +88,10 @@ def reproduce(suite: str, plan: Plan, progress: Any = None) -> dict[str, Any]:
     """Train, attack and report; returns the counts, errors and wall seconds of each phase."""
     if suite not in SUITES:
         raise BenchError(f"unknown suite {suite!r}; valid: {', '.join(SUITES)}")
+    if suite == "mujoco":
+        from bench.reproduce_mujoco import reproduce_mujoco
+
+        return reproduce_mujoco(plan, progress, run_phase)
     from bench.report import build_report
 
     tic = time.perf_counter()

@@ -120,17 +120,19 @@ def robustness(attacks: pd.DataFrame, resamples: int = RESAMPLES, seed: int = BO
 
 
 def rank(frame: pd.DataFrame) -> pd.DataFrame:
-    """Rank 1 = lowest mean attacker win rate within each game, seat, attack and objective; ``separated``:
+    """Rank 1 = lowest mean attacker win rate within each game, seat, attack and objective (equal means share
+    the best rank of their group, ``tied``); ``separated``:
     this defense's interval lies wholly below the next one's (False where either has no interval). Reference
     victims (REFERENCES) get rank 0 and come last."""
     parts = []
     for _, sub in frame.groupby(["game", "victim_seat", "attack", "objective"], sort=False):
         sub = sub.assign(_d=sub["defense"].map(defense_key)).sort_values(["attacker_win_mean", "_d"]).drop(columns="_d")
         ranked = sub[~sub["defense"].isin(REFERENCES)]
-        ranked = ranked.assign(rank=np.arange(1, len(ranked) + 1))
+        ranked = ranked.assign(rank=ranked["attacker_win_mean"].rank(method="min").astype(int),
+                               tied=ranked["attacker_win_mean"].duplicated(keep=False))
         nxt = ranked["attacker_win_lo"].shift(-1)
         ranked = ranked.assign(separated=(ranked["attacker_win_hi"] < nxt).fillna(False).astype(bool))
-        refs = sub[sub["defense"].isin(REFERENCES)].assign(rank=0, separated=False)
+        refs = sub[sub["defense"].isin(REFERENCES)].assign(rank=0, tied=False, separated=False)
         parts.append(pd.concat([ranked, refs]))
     out = pd.concat(parts, ignore_index=True)
     order = out["game"].map(game_key).tolist()

@@ -77,15 +77,16 @@ def robustness_table(agg: MujocoAggregates) -> Table:
                                                     int(r["runs"])),
                       "Original opponent's win rate": ci(r["baseline_mean"], r["baseline_lo"], r["baseline_hi"],
                                                          int(r["baseline_victims"])),
-                      "Rank (1 = most robust)": (f"{r['rank']}" + (" <" if r["separated"] else "")) if r["rank"]
-                      else "not ranked"})
+                      "Rank (1 = most robust)": (f"{r['rank']}" + ("=" if r["tied"] else "")
+                                                 + (" <" if r["separated"] else "")) if r["rank"] else "not ranked"})
     notes = ("Final attacker win rate: the attacker's win rate at the end of training (its last evaluation), "
              "mean over attack runs (victim seeds x attack seeds) with a 95% percentile bootstrap interval over runs "
              "(scipy.stats.bootstrap); n < 2: a single run, no interval. Lower is more robust.",
              "Original opponent's win rate: the victim's co-trained opponent (the other seat of the same run; the "
              "zoo agent for a zoo victim) against the victim, mean over victims with its bootstrap interval: the "
              "seed's Figure 1 baseline.",
-             "Rank: by mean final attacker win rate within each game, seat, attack and objective; '<': its interval "
+             "Rank: by mean final attacker win rate within each game, seat, attack and objective ('=': equal means); "
+             "'<': its interval "
              "lies wholly below the next defense's, so the order of these two is resolved at 95%; without '<' the "
              "two are not separated by these runs.")
     in_flight = (f" {agg.attacks_in_flight} attack runs in flight were left out." if agg.attacks_in_flight else "")

@@ -1,0 +1,134 @@
+"""``bench reproduce --suite mujoco``: every defense on the MuJoCo games, attacks on their victims, cross-play
+and the report, with a display of what is done and what is left.
+
+Four phases, each resumable because each job is (a finished run, attack or pairing is read back; a partial run
+or attack continues from its checkpoint): training (game x defense x seed), attacks (each run's default victim
+seat, Gleave et al.'s, x attack seeds, the family's default attack), cross-play (``bench.eval``, the preset's
+battles per defense pair) and ``bench report``. Before each phase a line says how many of its jobs are already
+stored; a failing job is printed and the others go on. The reproduction's command, commit, counts and wall
+seconds per phase are written to ``results/reproduce/mujoco-<preset>.json`` (read by the HTML report).
+"""
+from __future__ import annotations
+
+import shlex
+import time
+from typing import Any
+
+import games
+from attacks import DEFAULT_ATTACKS
+from attacks.base import AttackConfig
+from bench.core.config import attack_defaults
+from bench.core.errors import BenchError
+from bench.core.executor import Executor, make_executor
+from bench.core.store import results_root, run_path, source_revision, write_json
+from bench.jobs import attack_folder, attack_job, build_config, run_id, train_job, victim_target
+from defenses import DEFENSES
+
+
+def mujoco_games(selected: tuple[str, ...]) -> list[str]:
+    """The MuJoCo game ids, or the ``selected`` ones (each must be one)."""
+    ids = sorted(g for g, s in games.all_specs().items() if s.family == "mujoco")
+    unknown = set(selected) - set(ids)
+    if unknown:
+        raise BenchError(f"not games of this suite: {', '.join(sorted(unknown))}; valid: {', '.join(ids)}")
+    return [g for g in ids if not selected or g in selected]
+
+
+def training_jobs(plan: Any) -> list[tuple]:
+    """(game, defense, seed, preset, overrides) for every game x registered defense x seed."""
+    return [(g, d, s, plan.preset, {}) for g in mujoco_games(plan.games) for d in DEFENSES.names()
+            for s in range(plan.seeds)]
+
+
+def attack_jobs(plan: Any, run_ids: list[str]) -> list[tuple]:
+    """The family's default attack on each run's default victim seat (``player`` None), ``attack_seeds`` seeds."""
+    base = attack_defaults(plan.preset, "mujoco")
+    attack = DEFAULT_ATTACKS["mujoco"]
+    return [(rid, None, None, attack, AttackConfig(**base, seed=s)) for rid in run_ids for s in range(plan.attack_seeds)]
+
+
+def _run_done(job: tuple) -> bool:
+    return run_path(run_id(build_config(*job))).joinpath("summary.json").is_file()
+
+
+def _attack_done(job: tuple) -> bool:
+    run_ref, victim, player, attack, cfg = job
+    return (attack_folder(attack, victim_target(run_ref, victim, player), cfg).path / "summary.json").is_file()
+
+
+def _status(progress: Any, label: str, total: int, done: int) -> None:
+    if progress is not None:
+        progress.console.print(f"[bold]{label}[/bold]: {total} jobs, {done} already stored, {total - done} to run")
+
+
+def _crossplay(executor: Executor, plan: Any, game_ids: list[str], progress: Any) -> tuple[int, int, list[str]]:
+    """Cross-play on every game with finished runs; (pairings played, pairings stored, errors)."""
+    from bench.eval import evaluate
+
+    played = reused = 0
+    errors: list[str] = []
+    for game in game_ids:
+        task = progress.add_task(f"cross-play {game}", total=None) if progress else None
+
+        def on_plan(total: int, left: int, game: str = game, task: Any = task) -> None:
+            _status(progress, f"cross-play {game}", total, total - left)
+            if progress:
+                progress.update(task, total=left)
+
+        def on_done(pairing: Any, data: Any, error: str | None, task: Any = task) -> None:
+            if progress:
+                if error:
+                    progress.console.print(f"[red]failed:[/red] {pairing.name}: {error}")
+                progress.advance(task)
+
+        try:
+            out = evaluate(game, plan.preset, None, executor, on_plan=on_plan, on_done=on_done)
+        except BenchError as err:  # e.g. every run of the game failed: say so, go on with the others
+            errors.append(f"cross-play {game}: {err}")
+            continue
+        played, reused = played + out.played, reused + out.reused
+        errors += out.errors or []
+    return played, reused, errors
+
+
+def reproduce_mujoco(plan: Any, progress: Any = None, run_phase: Any = None) -> dict[str, Any]:
+    """Train, attack, cross-play and report the MuJoCo suite; the counts, errors and seconds of each phase."""
+    from bench.report import build_report
+
+    tic = time.perf_counter()
+    game_ids = mujoco_games(plan.games)
+    jobs = training_jobs(plan)
+    build_config(*jobs[0])  # a bad preset or override fails before any work
+    seconds: dict[str, float] = {}
+    with make_executor(plan.executor, plan.workers) as executor:
+        _status(progress, "training runs", len(jobs), sum(_run_done(j) for j in jobs))
+        trained = run_phase(executor, train_job, jobs, "training runs", progress)
+        seconds["train_s"] = time.perf_counter() - tic
+        done = [rid for rid, _ in trained.values]
+        ajobs = attack_jobs(plan, done)
+        _status(progress, "attacks", len(ajobs), sum(_attack_done(j) for j in ajobs))
+        attacked = run_phase(executor, attack_job, ajobs, "attacks", progress)
+        seconds["attack_s"] = time.perf_counter() - tic - seconds["train_s"]
+        played, reused, eval_errors = _crossplay(executor, plan, game_ids, progress)
+        seconds["eval_s"] = time.perf_counter() - tic - seconds["train_s"] - seconds["attack_s"]
+    errors = trained.errors + attacked.errors + eval_errors
+    record = {"suite": "mujoco", "preset": plan.preset, "games": game_ids, "seeds": plan.seeds,
+              "attack_seeds": plan.attack_seeds, "defenses": DEFENSES.names(), "runs": len(trained.values),
+              "attacks": len(attacked.values), "pairings_played": played, "pairings_stored": reused,
+              "errors": errors, **seconds, "wall_s": time.perf_counter() - tic, "command": command(plan),
+              **source_revision()}
+    path = results_root() / "reproduce" / f"mujoco-{plan.preset}.json"
+    write_json(path, record)  # before the report, so the page shows it (wall_s: up to the report)
+    written = build_report() if trained.values else []
+    record["report_s"] = time.perf_counter() - tic - record["wall_s"]
+    write_json(path, record)
+    return {**record, "total_s": time.perf_counter() - tic, "report": [str(p) for p in written]}
+
+
+def command(plan: Any) -> str:
+    """The command line that runs this reproduction again."""
+    parts = ["bench", "reproduce", "--suite", "mujoco", "--preset", plan.preset, "--seeds", str(plan.seeds),
+             "--attack-seeds", str(plan.attack_seeds), "--executor", plan.executor]
+    for game in plan.games:
+        parts += ["--game", game]
+    return shlex.join(parts)

@@ -12,6 +12,7 @@ step only slices mjData arrays.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -190,6 +191,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self.views = (AgentViews.of(self, 0), AgentViews.of(self, 1))
         self._renderer: mujoco.Renderer | None = None
         self._last_obs: dict[str, np.ndarray] = {}
+        self._qpos_all, self._qvel_all = self.data.qpos, self.data.qvel
 
     # ----------------------------------------------------------------- PettingZoo API
     def observation_space(self, agent: str) -> spaces.Box:
@@ -294,9 +296,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
         """Whether the physics state is finite (the original's ``np.isfinite(state_vector())``).
 
         MuJoCo's auto-reset is disabled at construction, so a blow-up stays visible here instead of being
-        silently replaced by the initial pose."""
-        d = self.data
-        return bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
+        silently replaced by the initial pose. One sum per array is the cheapest test: NaN and inf propagate."""
+        return math.isfinite(self._qpos_all.sum() + self._qvel_all.sum())
 
     def _non_finite_end(self) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool],
                                        dict[str, bool], dict[str, dict]]:

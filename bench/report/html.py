@@ -76,15 +76,23 @@ def provenance_html(prov: pd.DataFrame) -> str:
             f"{''.join(lines)}</table></section>")
 
 
+def videos_html(videos: Iterable[str]) -> str:
+    """The ``bench render`` videos: GIFs shown, MP4s as players; empty where none were made."""
+    items = [f'<figure><img src="{esc(v)}" alt="{esc(v)}"><figcaption class="note">{esc(v)}</figcaption></figure>'
+             if v.endswith(".gif") else f'<figure><video src="{esc(v)}" controls></video><figcaption class="note">'
+             f"{esc(v)}</figcaption></figure>" for v in videos]
+    return f'<section id="videos"><h2>Videos (bench render)</h2>{"".join(items)}</section>' if items else ""
+
+
 def page(tables: Iterable[Table], figures: dict[str, list[Path]], titles: dict[str, str], prov: pd.DataFrame,
-         summary: str) -> str:
+         summary: str, videos: Iterable[str] = ()) -> str:
     tables = list(tables)
     toc = "".join(f'<li><a href="#{esc(t.stem)}">{esc(t.title)}</a></li>' for t in tables)
     toc += "".join(f'<li><a href="#{esc(s)}">{esc(titles.get(s, s))}</a></li>' for s in figures)
     toc += '<li><a href="#provenance">Provenance</a></li>'
     built = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     body = "".join(table_html(t) for t in tables)
-    body += "".join(figure_html(s, titles.get(s, s), p) for s, p in figures.items())
+    body += "".join(figure_html(s, titles.get(s, s), p) for s, p in figures.items()) + videos_html(videos)
     return (f"<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>advrobust-bench report</title>"
             f"<style>{STYLE}</style></head><body><h1>Benchmark report</h1><p>{esc(summary)} Built {esc(built)} by "
             f"<code>bench report</code> from the stored results (it never trains). Markdown: "
@@ -93,6 +101,6 @@ def page(tables: Iterable[Table], figures: dict[str, list[Path]], titles: dict[s
 
 
 def write_html(root: Path, tables: Iterable[Table], figures: dict[str, list[Path]], titles: dict[str, str],
-               prov: pd.DataFrame, summary: str) -> Path:
+               prov: pd.DataFrame, summary: str, videos: Iterable[str] = ()) -> Path:
     """Write ``root/index.html`` atomically; returns its path."""
-    return write_text(Path(root) / "index.html", page(tables, figures, titles, prov, summary))
+    return write_text(Path(root) / "index.html", page(tables, figures, titles, prov, summary, videos))

@@ -47,6 +47,8 @@ class MujocoAggregates:
     robustness: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Final attacker win rate per game, seat, attack, objective and defense: n, mean, bootstrap interval, rank."""
     attacks_in_flight: int = 0
+    videos: tuple[str, ...] = ()
+    """Videos made by ``bench render`` (paths relative to the results root), linked from the HTML page."""
 
 
 # -- intervals ---------------------------------------------------------------------------------------------
@@ -171,4 +173,4 @@ def summarise_mujoco(data: MujocoData | None, resamples: int = RESAMPLES,
         return MujocoAggregates()
     return MujocoAggregates(figure1=figure1(data.curves), baselines=baselines(data.attacks),
                             table3=table3(data.crossplay), robustness=robustness(data.attacks, resamples, seed),
-                            attacks_in_flight=data.attacks_in_flight)
+                            attacks_in_flight=data.attacks_in_flight, videos=data.videos)

@@ -48,6 +48,8 @@ class MujocoData:
     """What made each result: kind (run, attack, eval, reproduce), command, commit, wall seconds, folder link."""
     attacks_in_flight: int = 0
     """Attack folders without ``summary.json``, left out."""
+    videos: tuple[str, ...] = ()
+    """``videos/*.{gif,mp4}`` made by ``bench render``, relative to the results root."""
 
 
 # -- attacks -------------------------------------------------------------------------------------------------
@@ -241,6 +243,8 @@ def load_mujoco(root: Path, runs: list[tuple[Run, dict[str, Any]]]) -> MujocoDat
     crossplay = load_crossplay(root, {r.id for r, _ in mujoco})
     provenance = ([*reproduce_provenance(root)] + [run_provenance(r, c) for r, c in runs]
                   + attack_provenance(attacks) + crossplay_provenance(crossplay))
+    videos = tuple(sorted(p.relative_to(root).as_posix() for p in (root / "videos").glob("*")
+                          if p.suffix in (".gif", ".mp4"))) if (root / "videos").is_dir() else ()
     return MujocoData(attacks=attacks, curves=curves, crossplay=crossplay,
                       provenance=pd.DataFrame(provenance, columns=list(PROVENANCE_COLUMNS)),
-                      attacks_in_flight=in_flight)
+                      attacks_in_flight=in_flight, videos=videos)

@@ -467,5 +467,6 @@ def render(agg: Aggregates, root: Path) -> list[Path]:
     written += [p for paths in figures.values() for p in paths]
     written.append(write_text(root / "tables" / "report.md", report_markdown(tables, figures, agg)))
     summary = f"{agg.runs} finished runs" + (f" ({agg.skipped} unfinished skipped)." if agg.skipped else ".")
-    written.append(write_html(root, tables, figures, FIGURE_TITLES, agg.provenance, summary))
+    videos = agg.mujoco.videos if agg.mujoco is not None else ()
+    written.append(write_html(root, tables, figures, FIGURE_TITLES, agg.provenance, summary, videos))
     return written

@@ -55,6 +55,11 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("html")
     full_results(root)  # the Euclidean tables and figures
     fx.mujoco_results(root)  # Table 2, Table 3, MuJoCo robustness, Figure 1
+    (root / "videos").mkdir()
+    from PIL import Image
+
+    frames = [Image.new("RGB", (160, 120), (40 * i, 80, 160)) for i in range(3)]
+    frames[0].save(root / "videos" / "victim_vs_adversary.gif", save_all=True, append_images=frames[1:])
     (root / "reproduce").mkdir()
     (root / "reproduce" / "mujoco-smoke.json").write_text(json.dumps(
         {"command": "bench reproduce --suite mujoco --preset smoke", "git_commit": "d" * 40, "wall_s": 42.0}))
@@ -64,7 +69,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def expected(root: Path) -> tuple[set[str], set[str]]:
     tables = {f"table-{p.stem}" for p in (root / "tables").glob("*.md") if p.stem != "report"}
-    figures = {f"figures/{p.name}" for p in (root / "figures").glob("*.png")}
+    figures = {f"figures/{p.name}" for p in (root / "figures").glob("*.png")} | {"videos/victim_vs_adversary.gif"}
     return tables, figures
 
 
@@ -73,7 +78,7 @@ def test_page_has_every_table_figure_and_provenance(report: Path) -> None:
     text = (report / "index.html").read_text()
     page.feed(text)
     tables, figures = expected(report)
-    assert len(tables) >= 6 and len(figures) >= 4  # table1, robustness, k_sweep, table2, table3, robustness_mujoco
+    assert len(tables) >= 6 and len(figures) >= 5  # table1, robustness, k_sweep, table2, table3, robustness_mujoco
     assert tables <= set(page.tables) and "table-provenance" in page.tables
     assert set(page.images) == figures
     for link in page.links:  # every relative link resolves inside the results folder

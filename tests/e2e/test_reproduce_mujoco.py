@@ -1,0 +1,61 @@
+"""bench reproduce --suite mujoco --preset smoke end to end: every registered defense on YouShallNotPass, an
+attack on each run's default victim seat, cross-play, the report and its HTML page; then rerun: all stored."""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from attacks import DEFAULT_VICTIM_SEATS
+from defenses import DEFENSES
+
+ROOT = Path(__file__).resolve().parents[2]
+GAME = "you_shall_not_pass"
+COMMAND = ["reproduce", "--suite", "mujoco", "--preset", "smoke", "--seeds", "1", "--attack-seeds", "1", "--game",
+           GAME, "--workers", "2"]
+
+
+def bench(args: list[str], results: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "BENCH_RESULTS": str(results), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run([sys.executable, "-m", "bench.cli", *args], capture_output=True, text=True, env=env,
+                          cwd=ROOT, timeout=900)
+
+
+def test_smoke_suite_then_resume(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    first = bench(COMMAND, results)
+    assert first.returncode == 0, first.stdout[-2000:] + first.stderr[-2000:]
+    n = len(DEFENSES.names())
+    assert f"training runs: {n} jobs, 0 already stored, {n} to run" in first.stdout
+    assert f"cross-play {GAME}: {n * n} jobs, 0 already stored, {n * n} to run" in first.stdout
+    runs = sorted((results / "runs").iterdir())
+    assert len(runs) == n and all((r / "summary.json").is_file() for r in runs)
+    seat = DEFAULT_VICTIM_SEATS[GAME]
+    for run in runs:
+        (attack,) = [a for a in (run / "attacks").iterdir() if (a / "summary.json").is_file()]
+        summary = json.loads((attack / "summary.json").read_text())
+        assert summary["victim_seat"] == seat and summary["defense"] == json.loads((run / "config.json").read_text())["defense"]
+    assert len(list((results / "eval" / GAME).glob("*.json"))) == n * n
+    for stem in ("table3", "robustness_mujoco", "table2"):
+        assert (results / "tables" / f"{stem}.md").is_file(), stem
+    assert (results / "figures" / f"figure1_{GAME}.png").is_file()
+    page = (results / "index.html").read_text()
+    record = json.loads((results / "reproduce" / "mujoco-smoke.json").read_text())
+    assert record["runs"] == n and record["attacks"] == n and record["pairings_played"] == n * n and not record["errors"]
+    assert record["command"] in page and 'id="table-table3"' in page
+    print(f"smoke suite: {record['wall_s']:.0f} s (training {record['train_s']:.0f}, attacks "
+          f"{record['attack_s']:.0f}, cross-play {record['eval_s']:.0f})")
+    again = bench(COMMAND, results)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert f"training runs: {n} jobs, {n} already stored, 0 to run" in again.stdout
+    assert f"attacks: {n} jobs, {n} already stored, 0 to run" in again.stdout
+    assert f"cross-play {GAME}: {n * n} jobs, {n * n} already stored, 0 to run" in again.stdout
+
+
+def test_unknown_game_of_the_suite_is_one_line(tmp_path: Path) -> None:
+    out = bench(["reproduce", "--suite", "mujoco", "--preset", "smoke", "--game", "euclidean_1"], tmp_path)
+    assert out.returncode == 1
+    assert out.stderr.strip().splitlines() == ["error: not games of this suite: euclidean_1; valid: kick_and_defend, "
+                                               "sumo_ants, sumo_humans, you_shall_not_pass"]

@@ -18,7 +18,7 @@ import math
 import tempfile
 import time
 import zlib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -215,7 +215,7 @@ class EvalReport:
     samples: int = 0
     play_s: float = 0.0
     wall_s: float = 0.0
-    errors: list[str] | None = None
+    errors: list[str] = field(default_factory=list)
 
 
 def evaluate(game: str, preset: str | None, battles: int | None, executor: Executor, root: Path | None = None,
@@ -230,7 +230,7 @@ def evaluate(game: str, preset: str | None, battles: int | None, executor: Execu
     todo = [p for p in pairings if not is_done(p, stored(folder / f"{p.name}.json"))]
     if on_plan:
         on_plan(len(pairings), len(todo))
-    report = EvalReport(reused=len(pairings) - len(todo), errors=[])
+    report = EvalReport(reused=len(pairings) - len(todo))
     tasks = [(p.first.config, policy_files(p.first.stem(0)), policy_files(p.second.stem(1)), p.battles, p.seed)
              for p in todo]
     tic = time.perf_counter()

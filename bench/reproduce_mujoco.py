@@ -87,7 +87,7 @@ def _crossplay(executor: Executor, plan: Any, game_ids: list[str], progress: Any
             errors.append(f"cross-play {game}: {err}")
             continue
         played, reused = played + out.played, reused + out.reused
-        errors += out.errors or []
+        errors += out.errors
     return played, reused, errors
 
 

@@ -15,6 +15,7 @@ import math
 import multiprocessing as mp
 import os
 import socket
+import sys
 import time
 import warnings
 from collections import Counter, OrderedDict
@@ -104,8 +105,14 @@ def _star(args: tuple[Callable[..., Any], tuple]) -> Any:
     return fn(*task)
 
 
+def start_method() -> str:
+    """``fork`` (instant workers) unless torch is loaded: a child forked after torch has started its OpenMP
+    threads hangs at its first parallel kernel (seen as a stuck SB3 model build), so then ``spawn``."""
+    return "spawn" if "torch" in sys.modules else "fork"
+
+
 class ProcessExecutor(Executor):
-    """A pool of forked local processes, started once and reused."""
+    """A pool of local processes, started once and reused (forked, or spawned once torch is loaded)."""
 
     name = "process"
 
@@ -115,7 +122,7 @@ class ProcessExecutor(Executor):
 
     def _ensure(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"))
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context(start_method()))
         return self._pool
 
     def map(self, fn: Callable[..., Any], tasks: Sequence[tuple]) -> list[Any]:

@@ -231,6 +231,33 @@ def divide(a, b):
     return a / b
 
 
+def qr_sum(n: int) -> float:
+    import torch
+
+    return float(torch.linalg.qr(torch.ones(n, n) + torch.eye(n))[1].abs().sum())
+
+
+def test_process_executor_after_torch_threads_does_not_hang():
+    """A child forked after torch's OpenMP threads started hangs in its first parallel kernel: spawn then."""
+    import signal
+
+    import torch
+
+    from bench.core.executor import start_method
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(2)
+    signal.alarm(300)  # a hang fails the test instead of the CI job
+    try:
+        expected = [qr_sum(256), qr_sum(257)]  # starts the OpenMP pool here
+        assert start_method() == "spawn"
+        with make_executor("process") as executor:
+            assert executor.map(qr_sum, [(256,), (257,)]) == pytest.approx(expected)
+    finally:
+        signal.alarm(0)
+        torch.set_num_threads(threads)
+
+
 def test_missing_ray_and_unreachable_address_are_one_line(monkeypatch):
     with pytest.raises(BenchError, match="not host:port"):
         check_reachable("nonsense")

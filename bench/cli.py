@@ -230,20 +230,21 @@ def reproduce(
     executor: str = typer.Option("process", help="where whole runs and attacks go: serial | process | ray (a local "
                                  "Ray, or the cluster RAY_ADDRESS names)"),
     game: list[str] = typer.Option([], help="restrict to these games (default: all of the suite)"),
+    defense: list[str] = typer.Option([], help="restrict to these defenses (default: every registered one)"),
 ) -> None:
     """Run a whole suite: training grid, K sweep, attacks, report."""
     from bench.reproduce import SUITE_SEEDS, Plan
     from bench.reproduce import reproduce as do_reproduce
 
     seeds = seeds if seeds is not None else SUITE_SEEDS.get(suite, 5)
-    for name, value in (("seeds", seeds), ("sweep-seeds", sweep_seeds), ("attack-seeds", attack_seeds),
-                        ("workers", workers)):
-        if value < 1:
-            raise BenchError(f"--{name} must be >= 1, got {value}")
+    for name, value, least in (("seeds", seeds, 1), ("sweep-seeds", sweep_seeds, 0),
+                               ("attack-seeds", attack_seeds, 0), ("workers", workers, 1)):
+        if value < least:
+            raise BenchError(f"--{name} must be >= {least}, got {value}")
     if preset not in PRESETS:
         raise BenchError(f"unknown preset {preset!r}; valid: {', '.join(PRESETS)}")
     plan = Plan(preset=preset, seeds=seeds, sweep_seeds=sweep_seeds, attack_seeds=attack_seeds, workers=workers,
-                executor=executor, games=tuple(game))
+                executor=executor, games=tuple(game), defenses=tuple(defense))
     tic = time.perf_counter()
     with _progress() as progress:
         out = do_reproduce(suite, plan, progress)  # failures are printed as they happen

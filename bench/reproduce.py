@@ -40,6 +40,17 @@ class Plan:
     """Where whole jobs run: ``serial``, ``process`` (local) or ``ray`` (local Ray, or the RAY_ADDRESS cluster)."""
     games: tuple[str, ...] = ()
     """Restrict to these game ids (empty: every game of the suite)."""
+    defenses: tuple[str, ...] = ()
+    """Restrict to these defenses (empty: every registered defense)."""
+
+
+def chosen_defenses(plan: Plan) -> list[str]:
+    """The plan's defenses in registry order; an unknown name is one clear error."""
+    names = DEFENSES.names()
+    unknown = set(plan.defenses) - set(names)
+    if unknown:
+        raise BenchError(f"unknown defenses: {', '.join(sorted(unknown))}; valid: {', '.join(names)}")
+    return [d for d in names if not plan.defenses or d in plan.defenses]
 
 
 def training_jobs(plan: Plan) -> list[tuple]:
@@ -49,9 +60,10 @@ def training_jobs(plan: Plan) -> list[tuple]:
     if unknown:
         raise BenchError(f"not games of this suite: {', '.join(sorted(unknown))}; valid: {', '.join(ids)}")
     ids = [g for g in ids if not plan.games or g in plan.games]
-    main = [(g, d, s, plan.preset, {}) for g in ids for d in DEFENSES.names() for s in range(plan.seeds)]
-    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}) for g in ids for d in ("patrol", "mmfatrol")
-             for k in plan.sweep_ks for s in range(plan.sweep_seeds)]
+    defenses = chosen_defenses(plan)
+    main = [(g, d, s, plan.preset, {}) for g in ids for d in defenses for s in range(plan.seeds)]
+    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}) for g in ids
+             for d in ("patrol", "mmfatrol") if d in defenses for k in plan.sweep_ks for s in range(plan.sweep_seeds)]
     return main + sweep
 
 

@@ -96,6 +96,17 @@ def environment_meta() -> dict[str, Any]:
             "host": platform.node()}
 
 
+def game_version(config: dict[str, Any]) -> int | None:
+    """The rules version of the config's game (results of different versions must not be mixed); None where
+    the config names no registered game."""
+    import games
+
+    try:
+        return games.spec(str(config.get("game"))).version
+    except games.UnknownGameError:
+        return None
+
+
 class Run:
     """One run folder."""
 
@@ -121,7 +132,8 @@ class Run:
     def create(self, config: dict[str, Any], seed: int) -> None:
         self.path.mkdir(parents=True, exist_ok=True)
         write_json(self.file("config.json"), config)
-        write_json(self.file("meta.json"), {**environment_meta(), "seed": seed, "started": time.time(), "ended": None})
+        write_json(self.file("meta.json"), {**environment_meta(), "game_version": game_version(config), "seed": seed,
+                                            "started": time.time(), "ended": None})
 
     def config(self) -> dict[str, Any]:
         return read_json(self.file("config.json"))

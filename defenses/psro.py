@@ -17,6 +17,11 @@ better. Meta-solver ``last`` plays the opponent's newest member, self-play's cho
 response: unlike SP, each member starts fresh instead of continuing the previous one); ``uniform`` is
 fictitious play.
 
+Epoch length: ``defense.member_iterations``, by default ``max_iterations // (population - 1)`` (small preset:
+400 // 5 = 80 iterations per member: 80 x 2 PPO updates x 16 Adam steps at lr 1e-3 let a fresh Gaussian's
+log-std move by up to 2.6, std 1 down to below 0.1; at 20 iterations per member the best responses stayed
+wide, std about 0.5, and missed game 7's best responses at +-1.2).
+
 Stopping: the population is PSRO's budget; a run ends when every member has trained (``population``), or at
 ``max_iterations``. The shared ``stable`` rule is not applied: it watches outputs that a growing population
 moves only when a member joins, so it would fire inside any epoch longer than its patience.
@@ -62,7 +67,9 @@ class PSRO(Defense):
     # -- the schedule -------------------------------------------------------------------------------
     @property
     def epoch(self) -> int:
-        return self.cfg.defense_cfg.member_iterations
+        """Iterations per member (``defense.member_iterations``, or the iteration budget split evenly)."""
+        configured = self.cfg.defense_cfg.member_iterations
+        return configured if configured is not None else max(1, self.cfg.max_iterations // (self.pool_size() - 1))
 
     def budget(self) -> int:
         """Iterations until every member of the population has trained."""
@@ -125,7 +132,7 @@ class PSRO(Defense):
         before = self.finished(t - t % self.epoch)
         s0, s1 = (np.pad(s, (0, n - before)) for s in self.meta_strategies(state, before))
         cols: dict[str, Any] = {
-            "population": self.finished(state.iterations),
+            "population": self.finished(state.iterations), "member_iterations": self.epoch,
             "meta_nashconv": metasolver.nashconv(self.payoff_for(state.matrix, 0), self.payoff_for(state.matrix, 1),
                                                  s0, s1)}
         outputs = [self.output_weights(META, player, state) for player in (0, 1)]

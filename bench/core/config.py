@@ -41,9 +41,10 @@ class DefenseConfig:
     """PSRO meta-solver (``bench.core.metasolver``): ``nash`` (LP), ``uniform`` (fictitious play), ``last`` (SP)."""
     population: int = 6
     """PSRO population budget: members per player, the untrained initial one included."""
-    member_iterations: int = 50
-    """PSRO: iterations each new member trains as a best response to the opponent's meta-strategy (a fresh
-    Gaussian needs about 50 at the small preset to shrink its std from 1 to 0.2)."""
+    member_iterations: int | None = None
+    """PSRO: iterations each new member trains as a best response to the opponent's meta-strategy; None = the
+    run's ``max_iterations`` split evenly over the population's new members (at least 1), so every preset of
+    every family trains the whole population within its iteration budget."""
 
     def __post_init__(self) -> None:
         from bench.core.metasolver import META_SOLVERS
@@ -53,7 +54,11 @@ class DefenseConfig:
         if self.population < 2:
             raise BenchError(f"defense.population must be >= 2 (the initial member and one best response), "
                              f"got {self.population}")
-        for key in ("pool_size", "window", "acceleration", "updates_per_iteration", "member_iterations"):
+        if self.member_iterations is not None and (isinstance(self.member_iterations, bool)
+                                                   or not isinstance(self.member_iterations, int)
+                                                   or self.member_iterations < 1):
+            raise BenchError(f"defense.member_iterations must be an integer >= 1 or none, got {self.member_iterations!r}")
+        for key in ("pool_size", "window", "acceleration", "updates_per_iteration"):
             if getattr(self, key) < 1:
                 raise BenchError(f"defense.{key} must be >= 1, got {getattr(self, key)}")
         if self.speed_limit is not None and self.speed_limit < 0:

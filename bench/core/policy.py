@@ -6,7 +6,8 @@ everything else (game, player, kind, architecture, sha256 of the weights) in ``N
 
 A *mixture* (kind ``mixture``, PSRO's output) is a mixed strategy over member policies of any kind, stored
 in the same one file pair: member i's tensors under ``member_<i>/<name>``, the weights as the tensor
-``mixture_weights`` (so the checksum covers them), each member's own metadata in ``members``. Single
+``mixture_weights`` (so the checksum covers them), each member's own metadata in ``members``, and the seed of
+its member draws as ``mixture_seed`` (``seed`` stays the caller's, e.g. the run's). Single
 policies are written exactly as before.
 """
 from __future__ import annotations
@@ -220,7 +221,7 @@ def save_mixture(stem: Path, mixture: MixturePolicy, write_member: WriteMember, 
             member_tensors, member_meta = read_policy_files(part)
             tensors.update({MEMBER_PREFIX.format(i) + k: v for k, v in member_tensors.items()})
             members.append({k: v for k, v in member_meta.items() if k not in ("sha256", "format")})
-    save_policy(stem, tensors, {**meta, "kind": MIXTURE, "members": members, "seed": mixture.seed})
+    save_policy(stem, tensors, {**meta, "kind": MIXTURE, "members": members, "mixture_seed": mixture.seed})
 
 
 def load_mixture(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> MixturePolicy:
@@ -233,7 +234,7 @@ def load_mixture(tensors: dict[str, np.ndarray], meta: dict[str, Any]) -> Mixtur
         prefix = MEMBER_PREFIX.format(i)
         part = {k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)}
         members.append(_loader(member_meta.get("kind"), f"member {i}")(part, member_meta))
-    return MixturePolicy(members, tensors[WEIGHTS], int(meta.get("seed", 0)))
+    return MixturePolicy(members, tensors[WEIGHTS], int(meta.get("mixture_seed", 0)))
 
 
 register_kind(MIXTURE, load_mixture)

@@ -27,7 +27,13 @@ def test_every_defense_runs_on_every_game_and_exports_victims(defense, game):
     assert summary["converged"] == (summary["converged_at"] is not None)
     for player in (0, 1):
         tensors, meta = read_policy_files(run.victims / f"player_{player}")
-        assert set(tensors) == {"mean", "log_std"} and tensors["mean"].shape == (1,)
+        if meta["kind"] == "mixture":  # PSRO's output: members' tensors under member_<i>/, and the weights
+            members = len(meta["members"])
+            assert tensors["mixture_weights"].shape == (members,) and members >= 2
+            assert set(tensors) == {"mixture_weights"} | {f"member_{i}/{k}" for i in range(members)
+                                                         for k in ("mean", "log_std")}
+        else:
+            assert set(tensors) == {"mean", "log_std"} and tensors["mean"].shape == (1,)
         assert (meta["game"], meta["player"], meta["defense"], meta["seed"]) == (game, player, defense, 0)
     metrics = run.metrics()
     assert (metrics["updates"].diff().dropna() > 0).all()

@@ -141,7 +141,8 @@ def test_killed_and_resumed_run_gives_the_same_rows_and_victims(kill_after, resu
     ("defense.meta_solver", "nashh", "defense.meta_solver must be one of nash, uniform, last, got 'nashh'"),
     ("defense.population", 1, "defense.population must be >= 2"),
     ("defense.population", "many", "setting 'population' expects int, got 'many'"),
-    ("defense.member_iterations", 0, "defense.member_iterations must be >= 1"),
+    ("defense.member_iterations", 0, "defense.member_iterations must be an integer >= 1 or none, got 0"),
+    ("defense.member_iterations", "x", "defense.member_iterations must be an integer >= 1 or none, got 'x'"),
 ])
 def test_bad_input_is_one_clear_line(key, value, message):
     with pytest.raises(BenchError, match=message) as err:
@@ -169,3 +170,10 @@ def test_psro_on_a_mujoco_game_through_the_sb3_learner():
 def run_obs_size(victim) -> int:
     member = victim.members[0] if isinstance(victim, MixturePolicy) else victim
     return member.obs_size
+
+
+def test_the_default_epoch_splits_the_iteration_budget_over_the_population():
+    run = finished_run("euclidean_2", over={"defense.member_iterations": None, "max_iterations": 10,
+                                            "defense.population": 3})
+    rows = run.metrics()
+    assert len(rows) == 10 and rows["population"].tolist() == [1] * 4 + [2] * 5 + [3]

@@ -21,7 +21,7 @@ import numpy as np
 
 from bench.core.errors import BenchError
 from bench.core.learner import Learner, PlayResult, TrainStats
-from bench.core.policy import register_kind, save_policy
+from bench.core.policy import MixturePolicy, register_kind, save_policy
 from games.euclidean import EuclideanGame
 
 LOG_2PI = math.log(2 * math.pi)
@@ -217,7 +217,12 @@ class GaussianLearner(Learner):
 
     # -- evaluation -------------------------------------------------------------------------------
     def play(self, policy_0: GaussianPolicy, policy_1: GaussianPolicy, episodes: int, seed: int) -> PlayResult:
-        if self.cfg.eval_deterministic:
+        """Games of the two policies: their means (``eval_deterministic``) or samples. A mixture policy (PSRO's
+        output, in cross-play) draws a member per game from its own seeded stream and plays it the same way."""
+        if isinstance(policy_0, MixturePolicy) or isinstance(policy_1, MixturePolicy):
+            rng = np.random.default_rng(seed)
+            x, y = (self._mixed_actions(p, rng, episodes) for p in (policy_0, policy_1))
+        elif self.cfg.eval_deterministic:
             x, y = np.full(episodes, policy_0.mean), np.full(episodes, policy_1.mean)
         else:
             rng = np.random.default_rng(seed)
@@ -225,6 +230,15 @@ class GaussianLearner(Learner):
         r0, r1 = self.env.payoff(x, y)
         outcomes = tuple(self.env.outcome(float(f))[0] for f in r1)
         return PlayResult(returns=np.stack([r0, r1], axis=1), outcomes=outcomes, samples=episodes)
+
+    def _mixed_actions(self, policy: Any, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` actions of a Gaussian or a mixture of Gaussians, deterministic or sampled as ``play`` is."""
+        if not isinstance(policy, MixturePolicy):
+            return np.full(n, policy.mean) if self.cfg.eval_deterministic else policy.sample(rng, n)
+        if not self.cfg.eval_deterministic:
+            return policy.sample(rng, n)
+        means = np.array([m.mean for m in policy.members])
+        return means[rng.choice(len(means), size=n, p=policy.weights)]
 
     def describe(self, policy: GaussianPolicy, player: int) -> dict[str, float]:
         """``action`` is the deterministic action actually played: the mean clipped to the domain."""

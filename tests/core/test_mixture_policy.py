@@ -136,3 +136,15 @@ def test_copies_do_not_depend_on_earlier_copies_of_the_members():
     for m in used:
         copy.deepcopy(m)  # advances the member's spawn counter
     assert first_actions(used) == fresh
+
+
+def test_gaussian_cross_play_draws_a_member_per_game():
+    learner = GaussianLearner({"game": 1}, GaussianConfig())  # f = x^2 - y^2 - 2x
+    y_mix = MixturePolicy([GaussianPolicy(-1.0, -3.0), GaussianPolicy(1.0, -3.0)], [0.5, 0.5])
+    res = learner.play(GaussianPolicy(1.0, 0.0), y_mix, 4000, seed=5)
+    assert np.allclose(res.returns[:, 1], -2.0)  # f(1, +-1) = 1 - 1 - 2 for either member
+    res = learner.play(mixture(), GaussianPolicy(0.0, 0.0), 4000, seed=5)  # members -1 (0.2) and 2 (0.8)
+    f = res.returns[:, 1]
+    assert set(np.round(f, 6)) == {3.0, 0.0} and np.mean(f == 3.0) == pytest.approx(0.2, abs=0.03)
+    again = learner.play(mixture(), GaussianPolicy(0.0, 0.0), 4000, seed=5)
+    assert np.array_equal(again.returns, res.returns)

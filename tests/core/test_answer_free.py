@@ -26,7 +26,8 @@ def _train(game: str, defense: str, root, monkeypatch) -> tuple[list[dict], dict
     rid, summary = train(cfg)
     run = Run(run_path(rid))
     rows = run.metrics().to_dict("records")
-    victims = {p: read_policy_files(run.victims / f"player_{p}")[0]["mean"].tolist() for p in (0, 1)}
+    victims = {p: {k: v.tolist() for k, v in read_policy_files(run.victims / f"player_{p}")[0].items()}
+               for p in (0, 1)}  # every tensor: a mixture victim (PSRO) holds its members and weights
     return rows, summary, victims
 
 

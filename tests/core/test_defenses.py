@@ -6,6 +6,7 @@ from bench.core.policy import read_policy_files
 from bench.core.store import Run, run_path
 from bench.jobs import build_config, run_id, train
 from defenses import DEFENSES
+from tests.resume import interrupt_and_resume
 
 EUCLIDEAN = sorted(g for g, s in games.all_specs().items() if s.family == "euclidean")
 FAST = {"max_iterations": 12, "learner.a3c_workers": 1}
@@ -59,10 +60,6 @@ def test_patrol_and_mmfatrol_costs_follow_the_schedule():
     assert mm["final"]["updates"] == 13 * 8 + 12 * 2
 
 
-class Interrupt(Exception):
-    pass
-
-
 @pytest.mark.parametrize("defense", ["mmfatrol", "sp"])
 def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatch):
     over = {"max_iterations": 30, "stop_rule": "budget", "defense.window": 5, "defense.opponent": "random"}
@@ -72,17 +69,11 @@ def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatc
 
     monkeypatch.setenv("BENCH_RESULTS", str(results / "resumed"))
 
-    def stop(t, row):
-        if t == 13:
-            raise Interrupt
+    def tear(run: Run) -> None:
+        with open(run.file("rows.jsonl"), "a") as fh:
+            fh.write('{"torn line')  # a kill in the middle of a write
 
-    with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(rid))
-    assert run.summary() is None and run.latest_checkpoint()[0] == 13
-    with open(run.file("rows.jsonl"), "a") as fh:
-        fh.write('{"torn line')  # a kill in the middle of a write
-    train(cfg)
+    run = interrupt_and_resume(cfg, 13, tear)
     assert run.file("metrics.csv").read_text() == reference
 
 

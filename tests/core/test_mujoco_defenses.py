@@ -11,6 +11,7 @@ import games
 from bench.core.policy import load_policy
 from bench.core.store import Run, run_path
 from bench.jobs import build_config, train
+from tests.resume import interrupt_and_resume
 from defenses import DEFENSES
 
 ZOO_DIR = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"
@@ -57,10 +58,6 @@ def test_every_defense_runs_on_every_mujoco_game_and_exports_victims(defense, ga
     _victims_play(rid, game, kind)
 
 
-class Interrupt(Exception):
-    pass
-
-
 @pytest.mark.parametrize("game,defense,init", [("sumo_ants", "patrol", "none"),
                                                ("kick_and_defend", "mmfatrol", "zoo:v1")])
 def test_killed_and_resumed_mujoco_run_gives_the_same_rows(game, defense, init, results, monkeypatch):
@@ -71,15 +68,7 @@ def test_killed_and_resumed_mujoco_run_gives_the_same_rows(game, defense, init, 
     reference = Run(run_path(rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
 
-    def stop(t, row):
-        if t == 1:
-            raise Interrupt
-
-    with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(rid))
-    assert run.summary() is None and run.latest_checkpoint()[0] == 1
-    train(cfg)
+    run = interrupt_and_resume(cfg, 1)
     assert run.file("metrics.csv").read_text() == reference
     victim = load_policy(run.victims / "player_0")
     assert (victim.obs_rms is not None) == (init == "none")

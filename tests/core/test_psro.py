@@ -9,6 +9,7 @@ from bench.core.errors import BenchError
 from bench.core.policy import MixturePolicy, load_policy, read_policy_files
 from bench.core.store import Run, run_path
 from bench.jobs import attack_job, build_config, train
+from tests.resume import interrupt_and_resume
 from attacks.base import AttackConfig
 from games.euclidean import function_game
 
@@ -111,10 +112,6 @@ def test_same_seed_gives_identical_rows(results, monkeypatch):
     assert Run(run_path(rid3)).file("metrics.csv").read_text() == first
 
 
-class Interrupt(Exception):
-    pass
-
-
 @pytest.mark.parametrize("kill_after", [5, 7])  # inside an epoch, and at its last iteration
 def test_killed_and_resumed_run_gives_the_same_rows_and_victims(kill_after, results, monkeypatch):
     cfg = build_config("euclidean_6", "psro", 1, "smoke", TINY)
@@ -122,15 +119,7 @@ def test_killed_and_resumed_run_gives_the_same_rows_and_victims(kill_after, resu
     reference = Run(run_path(rid))
     monkeypatch.setenv("BENCH_RESULTS", str(results / "resumed"))
 
-    def stop(t, row):
-        if t == kill_after:
-            raise Interrupt
-
-    with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(rid))
-    assert run.summary() is None and run.latest_checkpoint()[0] == kill_after
-    train(cfg)
+    run = interrupt_and_resume(cfg, kill_after)
     assert run.file("metrics.csv").read_text() == reference.file("metrics.csv").read_text()
     for p in (0, 1):
         assert (run.victims / f"player_{p}.safetensors").read_bytes() == \

@@ -14,6 +14,7 @@ from bench.core.policy import load_policy
 from bench.core.sb3_learner import SB3Config, SB3Learner, SB3Policy
 from bench.core.store import Run, run_path
 from bench.jobs import build_config, train
+from tests.resume import interrupt_and_resume
 
 ZOO_DIR = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"
 TINY = SB3Config(n_envs=2, n_steps=32, n_epochs=2)
@@ -129,10 +130,6 @@ def _assert_victims_load(rid: str, game: str) -> Run:
     return run
 
 
-class Interrupt(Exception):
-    pass
-
-
 def test_sp_on_sumo_ants_repeats_and_resumes(results, monkeypatch):
     """Same seed, same rows; a run killed after iteration 1 and resumed from its checkpoint matches too."""
     cfg = build_config("sumo_ants", "sp", 0, "smoke", {"max_iterations": 3, "defense.opponent": "random"})
@@ -141,15 +138,7 @@ def test_sp_on_sumo_ants_repeats_and_resumes(results, monkeypatch):
     reference = _assert_victims_load(rid, "sumo_ants").file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
 
-    def stop(t, row):
-        if t == 1:
-            raise Interrupt
-
-    with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(rid))
-    assert run.summary() is None and run.latest_checkpoint()[0] == 1
-    train(cfg)
+    run = interrupt_and_resume(cfg, 1)
     assert run.file("metrics.csv").read_text() == reference
 
 

@@ -15,6 +15,7 @@ import games
 from bench.core.policy import load_policy
 from bench.core.store import Run, run_path
 from bench.jobs import build_config, train
+from tests.resume import interrupt_and_resume
 
 ZOO_DIR = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"
 
@@ -67,10 +68,6 @@ def test_sp_a3c_runs_on_every_other_mujoco_game(game, kind):
     assert_victims_play(Run(run_path(rid)).victims, game, {kind})
 
 
-class Interrupt(Exception):
-    pass
-
-
 def test_sp_a3c_with_one_worker_repeats_and_resumes(tmp_path, monkeypatch):
     """``a3c_workers=1``: a run killed after its first iteration and resumed writes the rows of an
     uninterrupted run (whose workers were other processes)."""
@@ -80,13 +77,5 @@ def test_sp_a3c_with_one_worker_repeats_and_resumes(tmp_path, monkeypatch):
     reference = Run(run_path(rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "again"))
 
-    def stop(t: int, row: dict) -> None:
-        if t == 1:
-            raise Interrupt
-
-    with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(rid))
-    assert run.summary() is None and run.latest_checkpoint()[0] == 1
-    train(cfg)
+    run = interrupt_and_resume(cfg, 1)
     assert run.file("metrics.csv").read_text() == reference

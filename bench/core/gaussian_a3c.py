@@ -21,6 +21,7 @@ import numpy as np
 
 from bench.core.gaussian import GaussianLearner, GaussianPolicy, adam_step, log_prob, ppo_gradient, standardize
 from bench.core.learner import TrainStats
+from bench.core.worker_pool import stop_workers
 
 
 def _worker_loop(learner: GaussianLearner, shared: Any, conn: Connection) -> None:
@@ -90,12 +91,7 @@ class GaussianA3CLearner(GaussianLearner):
         return int(self.cfg.a3c_workers)
 
     def close(self) -> None:
-        for proc, conn in self._pool:
-            try:
-                conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
-            proc.join(timeout=5)
+        stop_workers(self._pool)
         self._pool = []
 
     def __getstate__(self) -> dict[str, Any]:

@@ -51,6 +51,7 @@ from bench.core.sb3.learner import SB3Learner, Start
 from bench.core.sb3.modules import load_numpy_state, state_to_numpy
 from bench.core.sb3.policy import TorchPolicy
 from bench.core.seeding import derive
+from bench.core.worker_pool import stop_workers
 
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
@@ -509,13 +510,5 @@ class MujocoA3CLearner(SB3Learner):
 
     def close(self) -> None:
         """Stop the worker processes (each finishes its current job first)."""
-        for proc, conn in self._pool:
-            try:
-                conn.send(None)
-            except (BrokenPipeError, OSError):
-                pass
-            proc.join(timeout=5)
-            if proc.is_alive():  # still inside a job whose train call failed
-                proc.terminate()
-                proc.join()
+        stop_workers(self._pool)
         self._pool = []

@@ -22,7 +22,7 @@ from bench.core.errors import BenchError
 from bench.core.executor import Executor, make_executor
 from bench.core.store import results_root, run_path, source_revision, write_json
 from bench.jobs import attack_folder, attack_job, build_config, run_id, train_job, victim_target
-from defenses import DEFENSES
+from bench.reproduce import chosen_defenses
 
 
 def mujoco_games(selected: tuple[str, ...]) -> list[str]:
@@ -35,8 +35,8 @@ def mujoco_games(selected: tuple[str, ...]) -> list[str]:
 
 
 def training_jobs(plan: Any) -> list[tuple]:
-    """(game, defense, seed, preset, overrides) for every game x registered defense x seed."""
-    return [(g, d, s, plan.preset, {}) for g in mujoco_games(plan.games) for d in DEFENSES.names()
+    """(game, defense, seed, preset, overrides) for every game x chosen defense (all by default) x seed."""
+    return [(g, d, s, plan.preset, {}) for g in mujoco_games(plan.games) for d in chosen_defenses(plan)
             for s in range(plan.seeds)]
 
 
@@ -113,7 +113,7 @@ def reproduce_mujoco(plan: Any, progress: Any = None, run_phase: Any = None) -> 
         seconds["eval_s"] = time.perf_counter() - tic - seconds["train_s"] - seconds["attack_s"]
     errors = trained.errors + attacked.errors + eval_errors
     record = {"suite": "mujoco", "preset": plan.preset, "games": game_ids, "seeds": plan.seeds,
-              "attack_seeds": plan.attack_seeds, "defenses": DEFENSES.names(), "runs": len(trained.values),
+              "attack_seeds": plan.attack_seeds, "defenses": chosen_defenses(plan), "runs": len(trained.values),
               "attacks": len(attacked.values), "pairings_played": played, "pairings_stored": reused,
               "errors": errors, **seconds, "wall_s": time.perf_counter() - tic, "command": command(plan),
               **source_revision()}
@@ -131,4 +131,6 @@ def command(plan: Any) -> str:
              "--attack-seeds", str(plan.attack_seeds), "--executor", plan.executor]
     for game in plan.games:
         parts += ["--game", game]
+    for defense in plan.defenses:
+        parts += ["--defense", defense]
     return shlex.join(parts)

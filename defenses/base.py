@@ -8,8 +8,8 @@ measured by the same code:
   whether player 1 sees player 0's updated pool (a re-estimated matrix) or both train on the same one;
 - opponent selection (``opponent``): the frozen policy behind a target column (a past snapshot for SP's
   ``random``, a mixture over the population for PSRO);
-- payoff estimation (``stale_cells``): which matrix cells to re-estimate (all, or only those of changed
-  members);
+- payoff estimation (``stale_cells``): which matrix cells to re-estimate (by default those of members
+  added or trained since the last estimate);
 - output selection (``output_weights``): a probability vector over the pool per output rule; a one-hot
   vector is a pure output (the four pool methods), anything else a mixture (PSRO), which rows score exactly
   and the victim file stores as a mixture policy;
@@ -114,9 +114,12 @@ class Defense(ABC):
         state.stale[player].add(k)
         return k
 
-    def stale_cells(self, state: State) -> list[tuple[int, int]] | None:
-        """Cells to re-estimate; None: every cell (the pool methods, whose members mostly all change)."""
-        return None
+    def stale_cells(self, state: State) -> list[tuple[int, int]]:
+        """Cells to re-estimate: those whose row or column member was added or trained since the last
+        estimate (one row and one column in a minimax iteration, every cell in a full one). An unchanged
+        cell keeps its estimate, which is still an estimate of the same two frozen policies."""
+        k0, k1 = len(state.pools[0]), len(state.pools[1])
+        return [(k, l) for k in range(k0) for l in range(k1) if k in state.stale[0] or l in state.stale[1]]
 
     def output_weights(self, rule: str, player: int, state: State) -> np.ndarray:
         """The output of ``player`` under ``rule`` as a probability vector over its pool (one-hot: pure)."""
@@ -194,16 +197,13 @@ class Defense(ABC):
         return State(pools=pools, matrix=np.zeros((k, k, 2)), stale=[set(range(k)), set(range(k))])
 
     def _evaluate(self, state: State, learner: Learner, executor: Any, seed_keys: tuple[int, ...]) -> None:
-        """Re-estimate the stale cells (every cell unless the method says otherwise); cell (k, l) of phase
+        """Re-estimate the stale cells (``stale_cells``) and keep the rest; cell (k, l) of phase
         ``seed_keys`` always draws the same stream, whichever cells are estimated."""
         p0, p1 = state.pools
         cells = self.stale_cells(state)
         matrix = np.zeros((len(p0), len(p1), 2))
-        if cells is None:
-            cells = [(k, l) for k in range(len(p0)) for l in range(len(p1))]
-        else:  # keep the estimates of unchanged cells (the pools may have grown)
-            old = state.matrix[: len(p0), : len(p1)]
-            matrix[: old.shape[0], : old.shape[1]] = old
+        old = state.matrix[: len(p0), : len(p1)]  # unchanged cells keep their estimates (pools may have grown)
+        matrix[: old.shape[0], : old.shape[1]] = old
         tasks = [(learner, p0[k], p1[l], self.cfg.eval_episodes, derive(self.cfg.seed, EVAL, *seed_keys, k, l))
                  for k, l in cells]
         samples = 0

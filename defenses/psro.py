@@ -88,10 +88,6 @@ class PSRO(Defense):
         """The newest member trains; its opponent is the meta-strategy (``opponent``), not a column."""
         return [(u.shape[0] - 1, -1)]
 
-    def stale_cells(self, state: State) -> list[tuple[int, int]]:
-        k0, k1 = len(state.pools[0]), len(state.pools[1])
-        return [(k, l) for k in range(k0) for l in range(k1) if k in state.stale[0] or l in state.stale[1]]
-
     def stop_reason(self, state: State, stop: StopRule) -> str | None:
         return "population" if len(state.rows) >= self.budget() else None
 

@@ -59,3 +59,14 @@ def test_unknown_game_of_the_suite_is_one_line(tmp_path: Path) -> None:
     assert out.returncode == 1
     assert out.stderr.strip().splitlines() == ["error: not games of this suite: euclidean_1; valid: kick_and_defend, "
                                                "sumo_ants, sumo_humans, you_shall_not_pass"]
+
+
+def test_defense_restriction_reaches_the_jobs_and_the_recorded_command() -> None:
+    from bench.reproduce import Plan
+    from bench.reproduce_mujoco import command, training_jobs
+
+    plan = Plan(preset="small", seeds=2, sweep_seeds=0, attack_seeds=1, workers=2, executor="process",
+                games=("sumo_ants",), defenses=("patrol", "sp"))
+    assert [(g, d, s) for g, d, s, _, _ in training_jobs(plan)] == [
+        ("sumo_ants", d, s) for d in DEFENSES.names() if d in ("patrol", "sp") for s in (0, 1)]
+    assert command(plan).endswith("--game sumo_ants --defense patrol --defense sp")

@@ -1,4 +1,4 @@
-"""The ``bench`` command: list, run, attack, eval, render, report, reproduce, perf, zoo.
+"""The ``bench`` command: list, run, attack, eval, versus, render, report, reproduce, perf, zoo.
 
 Commands only parse arguments, call the engine, and print; every user error is a BenchError that ``main``
 turns into one line on stderr and exit code 1.
@@ -192,6 +192,26 @@ def eval_cmd(
 
 
 @app.command()
+def versus(
+    run_ref: str = typer.Option(..., "--run", help="finished run id or folder whose exported victims play"),
+    against: str = typer.Option(..., help="random (a uniformly random policy) | zoo (the other seat's zoo agent "
+                                "v1, beside the victim seat's own zoo agent as the baseline)"),
+    seat: str = typer.Option("both", help="victim seat: 0 | 1 | both"),
+    episodes: int = typer.Option(200, help="episodes per seat (and per baseline)"),
+    seed: int = typer.Option(0, help="play seed (the same for victim and baseline)"),
+) -> None:
+    """Did the victims learn anything: win counts against a random policy or the zoo (issue 8's checks);
+    stored in <run>/checks/versus-<against>.json."""
+    from bench.versus import parse_seats, table
+    from bench.versus import versus as play_versus
+
+    seats = parse_seats(seat)
+    record, run = play_versus(run_ref, against, seats, episodes, seed)
+    console.print(table(record, seats))
+    console.print(f"written {run.path / 'checks' / f'versus-{against}.json'}")
+
+
+@app.command()
 def render(
     run_ref: str = typer.Option(..., "--run", help="run id or folder whose exported victim plays"),
     attack_ref: Optional[str] = typer.Option(None, "--attack", help="attack folder name under the run's attacks/ "
@@ -263,7 +283,11 @@ def perf(
     processes: int = typer.Option(2, help="processes for the parallel measurement"),
     executors: bool = typer.Option(False, "--executors", help="instead: Ray against serial (a PATROL iteration on a "
                                    "MuJoCo game) and against process (Euclidean reproduction), as ratios"),
-    quick: bool = typer.Option(False, help="with --executors: tiny budgets (a check that it runs, not a measurement)"),
+    defense_costs: bool = typer.Option(False, "--defense-costs", help="instead: training and payoff estimation "
+                                       "against raw env.step, minimax against full eval samples, process against "
+                                       "serial (one MuJoCo game, default sumo_ants), as ratios"),
+    quick: bool = typer.Option(False, help="with --executors or --defense-costs: tiny budgets (a check that it runs, "
+                               "not a measurement)"),
 ) -> None:
     """Env throughput against raw mj_step of the same model (a benchmark, not a test)."""
     from bench.perf import perf as run_perf
@@ -272,6 +296,13 @@ def perf(
         from bench.perf_ray import perf_executors
 
         perf_executors(game or None, quick, console)
+        return
+    if defense_costs:
+        from bench.perf_defense import perf_defense
+
+        if len(game) > 1:
+            raise BenchError("--defense-costs measures one game; pass --game once")
+        perf_defense(game[0] if game else None, quick, console)
         return
     if steps < 1 or processes < 1:
         raise BenchError("--steps and --processes must be >= 1")

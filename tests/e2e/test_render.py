@@ -55,7 +55,7 @@ def test_gif_of_a_victim_against_its_adversary(run: Path, tmp_path: Path) -> Non
         assert gif.n_frames == 4 and gif.size == (320, 240)
         gif.seek(2)
         assert max(gif.convert("L").getextrema()) > 0, "a black frame"
-    assert "(4 frames)" in done.stdout
+    assert "(4 frames)" in " ".join(done.stdout.split())  # rich wraps long paths at the console width
 
 
 def test_original_opponent_and_bad_input(run: Path, tmp_path: Path) -> None:

@@ -1,0 +1,43 @@
+"""``bench perf --defense-costs``: the quick run prints its four ratio rows (never judged: machines are noisy),
+bad games are one line, and the per-kind eval samples are read from cumulative columns."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from bench.perf_defense import per_iteration_eval_samples
+
+RATIO_ROWS = ("training (learner.train)", "payoff estimation (learner.play)",
+              "eval samples, minimax / full iteration", "PATROL iteration, process (2) / serial")
+
+
+def bench(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "BENCH_RESULTS": str(cwd / "results"), "COLUMNS": "200"}
+    return subprocess.run([sys.executable, "-m", "bench.cli", *args], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=600)
+
+
+def test_quick_run_prints_the_four_ratios(tmp_path):
+    out = bench("perf", "--defense-costs", "--quick", cwd=tmp_path)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "sumo_ants at the smoke preset" in out.stdout and "load average" in out.stdout
+    for name in ("raw env.step", *RATIO_ROWS):
+        assert name in out.stdout, name
+    assert not (tmp_path / "results").exists()  # every measured run went to a temporary store
+
+
+@pytest.mark.parametrize("game,needle", [("nope", "unknown game 'nope'; valid:"),
+                                         ("euclidean_1", "measures MuJoCo games")])
+def test_bad_game_is_one_line(tmp_path, game, needle):
+    out = bench("perf", "--defense-costs", "--game", game, cwd=tmp_path)
+    assert out.returncode == 1
+    assert out.stderr.strip().count("\n") == 0 and needle in out.stderr
+
+
+def test_eval_samples_per_kind_diff_the_cumulative_column_and_skip_iteration_0():
+    metrics = pd.DataFrame({"iteration": [0, 1, 2, 3], "kind": ["full", "full", "minimax", "minimax"],
+                            "eval_samples": [300, 500, 560, 640]})
+    assert per_iteration_eval_samples(metrics) == {"full": 200.0, "minimax": 70.0}

@@ -308,4 +308,4 @@ def attack_defaults(preset: str, family: str) -> dict[str, Any]:
     steps = {"smoke": 2048, "small": 200_000, "paper": 20_000_000}[preset]
     return {"steps": steps, "eval_every": max(1024, steps // 20), "eval_episodes": {"smoke": 2, "small": 50,
                                                                                       "paper": 1000}[preset],
-            "params": {}}
+            "params": {"n_envs": 8} if preset == "paper" else {}}  # paper: Gleave et al.'s 8 x 2048-step batch

@@ -3,7 +3,10 @@
 Two questions a finished MuJoCo run must answer before its robustness numbers mean anything:
 
 - ``random``: a victim trained from scratch must beat a uniformly random policy in clearly more than half of
-  the *decided* episodes (ties are timeouts, which say nothing about who is better);
+  the *decided* episodes (ties are timeouts, which say nothing about who is better); the baseline is a uniform
+  random policy in the victim's seat, because the rules need not make outcomes complementary (in the Sumo
+  games a fall before contact is the faller's loss but only a tie for the other, so random play loses more
+  often than it wins from either seat);
 - ``zoo``: a victim trained from the zoo must win against the zoo agent of the other seat about as often as
   the zoo agent of its own seat does (the *baseline*: same opponent, same episodes, same seed), or more.
 
@@ -185,8 +188,9 @@ def play_seat(learner: Learner, policy: Policy, opponent: Policy, seat: int, epi
 
 def measure_seat(learner: Learner, run: Run, game: str, against: str, seat: int, episodes: int,
                  seed: int) -> dict[str, Any]:
-    """One seat's record: the victim's tally against the opponent, and for ``zoo`` the baseline's and the
-    differences in win rate (percentage points; positive: the victim wins more often than the zoo agent)."""
+    """One seat's record: the victim's tally against the opponent, the baseline's (the zoo agent, or a uniform
+    random policy, in the victim's seat against the same opponent and episodes) and the differences in win rate
+    (percentage points; positive: the victim wins more often than the baseline)."""
     from bench.jobs import victim_target
 
     victim = victim_target(str(run.path), None, seat).policy  # checks game, seat and sizes of the file
@@ -201,11 +205,14 @@ def measure_seat(learner: Learner, run: Run, game: str, against: str, seat: int,
                                       "sha256": read_json(stem.with_suffix(".json")).get("sha256")},
                            "result": {**mine.to_dict(), "mean_return": mine_return}}
     if against == "zoo":
-        base, base_return = play_seat(learner, zoo_agent(game, seat), opponent, seat, episodes, seed)
-        out["baseline"] = {"policy": zoo_ref(game, seat), "result": {**base.to_dict(), "mean_return": base_return}}
-        out["diff_points"] = 100 * (mine.win_rate - base.win_rate)
-        out["diff_points_decided"] = (100 * (mine.win_rate_decided - base.win_rate_decided)
-                                      if mine.decided and base.decided else None)
+        baseline, baseline_ref = zoo_agent(game, seat), zoo_ref(game, seat)
+    else:  # the same floor in the victim's seat: a game's seat asymmetry shows in it, not in the victim
+        baseline, baseline_ref = random_agent(game, run.config().get("game_kwargs") or {}, seat), "uniform random"
+    base, base_return = play_seat(learner, baseline, opponent, seat, episodes, seed)
+    out["baseline"] = {"policy": baseline_ref, "result": {**base.to_dict(), "mean_return": base_return}}
+    out["diff_points"] = 100 * (mine.win_rate - base.win_rate)
+    out["diff_points_decided"] = (100 * (mine.win_rate_decided - base.win_rate_decided)
+                                  if mine.decided and base.decided else None)
     return out
 
 
@@ -260,7 +267,7 @@ def _row(seat: str, who: str, r: dict[str, Any]) -> list[str]:
 
 
 def table(record: dict[str, Any], seats: Sequence[int] | None = None) -> Table:
-    """Victim (and baseline) per seat; for ``zoo`` the difference in win rate, in points."""
+    """Victim and baseline per seat, and the difference in win rate, in points."""
     t = Table("seat", "policy", "episodes", "wins", "losses", "ties", "win %", "win % decided", "95% CI decided",
               title=f"{record['run_id']} against {record['against']} (seed {record['seed']})")
     for seat, s in sorted(record["seats"].items()):
@@ -270,6 +277,6 @@ def table(record: dict[str, Any], seats: Sequence[int] | None = None) -> Table:
         if "baseline" in s:
             t.add_row(*_row(seat, f"{s['baseline']['policy']} vs {s['opponent']}", s["baseline"]["result"]))
             dec = s["diff_points_decided"]
-            t.add_row(seat, "victim - zoo (points)", "", "", "", "", f"{s['diff_points']:+.1f}", "",
+            t.add_row(seat, "victim - baseline (points)", "", "", "", "", f"{s['diff_points']:+.1f}", "",
                       "" if dec is None else f"decided {dec:+.1f}")
     return t

@@ -65,7 +65,8 @@ def test_random_records_are_consistent_and_deterministic(smoke_run):
     assert set(first["seats"]) == {"0", "1"} and "git_commit" in first
     for seat in first["seats"].values():
         check_counts(seat["result"], EPISODES)
-        assert "baseline" not in seat
+        assert seat["baseline"]["policy"] == "uniform random"
+        check_counts(seat["baseline"]["result"], EPISODES)
     bench(*args, cwd=cwd)
     assert record(run, "random")["seats"] == first["seats"]  # same seed: same counts and returns
 

@@ -21,12 +21,11 @@ import numpy as np
 
 from bench.core.gaussian import GaussianLearner, GaussianPolicy, adam_step, log_prob, ppo_gradient, standardize
 from bench.core.learner import TrainStats
-from bench.core.worker_pool import reset_inherited_signals, stop_workers
+from bench.core.worker_pool import stop_workers
 
 
 def _worker_loop(learner: GaussianLearner, shared: Any, conn: Connection) -> None:
     """Serve jobs: (opponent mean, opponent log-std, player, gradient steps, seed) -> 'done'."""
-    reset_inherited_signals()
     state = np.frombuffer(shared, dtype=np.float64)  # [mean, log_std, adam(5)]: a view, no copy
     cfg = learner.cfg
     while True:

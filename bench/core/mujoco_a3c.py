@@ -51,7 +51,7 @@ from bench.core.sb3.learner import SB3Learner, Start
 from bench.core.sb3.modules import load_numpy_state, state_to_numpy
 from bench.core.sb3.policy import TorchPolicy
 from bench.core.seeding import derive
-from bench.core.worker_pool import reset_inherited_signals, stop_workers
+from bench.core.worker_pool import stop_workers
 
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
@@ -409,7 +409,6 @@ def _worker_loop(learner: "MujocoA3CLearner", raw: tuple[Any, Any, Any], sizes: 
 
     from bench.core.frozen_env import FrozenOpponentEnv
 
-    reset_inherited_signals()
     torch.set_num_threads(1)
     block = SharedBlock(*raw, *sizes)
     envs: dict[int, Any] = {}

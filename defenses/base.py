@@ -49,11 +49,7 @@ def train_task(learner: Learner, policy: Policy, opponent: Policy, player: int, 
 
 
 def play_task(learner: Learner, p0: Policy, p1: Policy, episodes: int, seed: int):
-    """One payoff cell's episodes; plays in-process, so it asks one CPU whatever the learner's training uses."""
     return learner.play(p0, p1, episodes, seed)
-
-
-play_task.single_cpu = True  # type: ignore[attr-defined]
 
 
 @dataclass

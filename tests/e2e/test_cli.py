@@ -1,22 +1,13 @@
 """Tiny end-to-end runs of every CLI command, and the one-line errors of bad input."""
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from defenses import DEFENSES
+from tests.e2e.cli import bench
 
 
-def bench(*args, cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "BENCH_RESULTS": str(cwd / "results"), "COLUMNS": "200"}
-    out = subprocess.run([sys.executable, "-m", "bench.cli", *args], cwd=cwd, env=env, capture_output=True,
-                         text=True, timeout=600)
-    if check:
-        assert out.returncode == 0, out.stdout + out.stderr
-    return out
 
 
 def test_list(tmp_path):

@@ -8,8 +8,6 @@ wins all and a seat-1 victim loses all, whoever the opponent is (a swapped seat 
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -18,18 +16,12 @@ import pytest
 from bench.core.config import resolve
 from bench.core.policy import save_policy
 from bench.core.sb3.learner import SB3Learner
+from tests.e2e.cli import bench
 from tests.e2e.mujoco_runs import fake_run
 
 EPISODES = 4
 
 
-def bench(*args: str, cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
-    env = {**os.environ, "BENCH_RESULTS": str(cwd / "results"), "COLUMNS": "200"}
-    out = subprocess.run([sys.executable, "-m", "bench.cli", *args], cwd=cwd, env=env, capture_output=True,
-                         text=True, timeout=300)
-    if check:
-        assert out.returncode == 0, out.stdout + out.stderr
-    return out
 
 
 def record(run: Path, against: str) -> dict:

@@ -15,7 +15,12 @@ Per update a worker:
    ``A_t = R_t - V(s_t)`` (detached in the actor term; an LSTM through the segment from its carried state,
    truncated back-propagation), clips the gradient norm to ``MAX_GRAD_NORM``, and
 5. applies it to the shared parameters with Adam whose moments and step count are shared as well, without a
-   lock (Hogwild; the paper's shared-statistics RMSProp, with Adam as in SB3's PPO).
+   lock (Hogwild; the paper's shared-statistics RMSProp, with Adam as in SB3's PPO). The step is taken from
+   one snapshot of the moments with the first clamped to ``ADAM_MOMENT_BOUND * sqrt(second)``, a bound
+   sequential Adam never exceeds: lock-free writers can otherwise leave another worker's gradient in the
+   first moment but not yet (or never) its square in the second, and the step of an entry whose own gradient
+   is about 0 becomes that gradient / ``ADAM_EPS`` times the learning rate (measured: up to 2e6 x lr on
+   thousands of entries at a call's first updates, which wrecked the SumoAnts zoo agent in one call).
 
 Shared memory: one float32 ``RawArray`` [parameters | Adam m | Adam v], one float64 ``RawArray`` with the
 running observation statistics, one int64 ``RawArray`` of counters; created before the workers start
@@ -36,6 +41,7 @@ from __future__ import annotations
 
 import atexit
 import copy
+import math
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection
 from typing import Any
@@ -54,6 +60,10 @@ from bench.core.worker_pool import stop_workers, worker_context
 
 ADAM_BETAS = (0.9, 0.999)
 ADAM_EPS = 1e-8
+ADAM_MOMENT_BOUND = (1 - ADAM_BETAS[0]) / math.sqrt((1 - ADAM_BETAS[1]) * (1 - ADAM_BETAS[0]**2 / ADAM_BETAS[1]))
+"""|m| <= this * sqrt(v) after any gradient sequence in sequential Adam from zero moments (Cauchy-Schwarz on
+the two exponential sums; 7.27 for the betas above), so a step is at most this many learning rates per entry.
+A lock-free interleaving can break it; ``adam_update`` restores it."""
 MAX_GRAD_NORM = 0.5
 """Gradient-norm clip per update (SB3's default for its actor-critics)."""
 VALUE_COEF = 0.5
@@ -127,16 +137,25 @@ class SharedBlock:
 
 def adam_update(block: SharedBlock, grad: Any, lr: float, rank: int) -> None:
     """One Adam step on the shared parameters with the shared moments, without a lock (Hogwild): another
-    worker may write the same entries at the same time, and the step count may lose an increment."""
+    worker may write the same entries at the same time, and the step count may lose an increment.
+
+    The step reads the moments once (first m, then v; the writes go v, then m, so a worker that sees another's
+    first moment sees its second too) and clamps m to ``ADAM_MOMENT_BOUND * sqrt(v)``, here and in the shared
+    block: what a race leaves behind (m holding a gradient whose square v lacks) can then move an entry no
+    further than sequential Adam could, and without a race the numbers are plain Adam's."""
     n = grad.numel()
     b1, b2 = ADAM_BETAS
     step = int(block.ints[0]) + 1
     block.ints[0] = step  # a racy read-modify-write, like the rest
     m, v = block.m[:n], block.v[:n]
-    m.mul_(b1).add_(grad, alpha=1 - b1)
     v.mul_(b2).addcmul_(grad, grad, value=1 - b2)
-    denom = (v / (1 - b2**step)).sqrt_().add_(ADAM_EPS)
-    block.params[:n].addcdiv_(m, denom, value=-lr / (1 - b1**step))
+    m.mul_(b1).add_(grad, alpha=1 - b1)
+    first, second = m.clone(), v.clone()
+    bound = second.sqrt().mul_(ADAM_MOMENT_BOUND)
+    first.clamp_(-bound, bound)
+    m.clamp_(-bound, bound)  # repair the shared moment too, or every later step would keep hitting the bound
+    denom = (second / (1 - b2**step)).sqrt_().add_(ADAM_EPS)
+    block.params[:n].addcdiv_(first, denom, value=-lr / (1 - b1**step))
     mine = block.ints[1 + COUNTERS * rank:1 + COUNTERS * (rank + 1)]
     if mine[0] == 0:
         mine[1] = step

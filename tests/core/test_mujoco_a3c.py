@@ -12,7 +12,8 @@ import torch
 from bench.core.errors import BenchError
 from bench.core.frozen_env import FrozenOpponentEnv
 from bench.core.learners import make_learner
-from bench.core.mujoco_a3c import MujocoA3CLearner, Segment, a3c_loss, actor_critic, nstep_returns, trainable
+from bench.core.mujoco_a3c import (ADAM_BETAS, ADAM_MOMENT_BOUND, MujocoA3CLearner, Segment, SharedBlock, a3c_loss,
+                                   actor_critic, adam_update, nstep_returns, trainable)
 from bench.core.policy import load_policy
 from bench.core.sb3.settings import SB3Config
 
@@ -99,6 +100,73 @@ def test_normalised_advantages_weigh_the_policy_gradient_by_the_standardised_adv
         plain = a3c_loss(ac, seg, gamma=0.99, ent_coef=0.0)
     assert float(got) == pytest.approx(float(expected), rel=1e-6)
     assert float(plain) != pytest.approx(float(got), rel=1e-3)
+
+
+def shared_block(capacity: int) -> SharedBlock:
+    """A stand-alone shared block as the learner allocates it (no workers)."""
+    import multiprocessing
+
+    return SharedBlock(multiprocessing.RawArray("f", 3 * capacity), multiprocessing.RawArray("d", 3),
+                       multiprocessing.RawArray("q", 1 + 3), capacity, 1)
+
+
+def test_sequential_shared_adam_is_torch_adam():
+    """One worker's updates on the shared block are Adam's (torch.optim.Adam, same betas and eps)."""
+    torch.manual_seed(0)
+    start = torch.randn(50)
+    block = shared_block(50)
+    block.load(start, None)
+    ref = torch.nn.Parameter(start.clone())
+    opt = torch.optim.Adam([ref], lr=1e-3, betas=ADAM_BETAS, eps=1e-8)
+    for _ in range(30):
+        grad = torch.randn(50) * torch.rand(50) ** 4  # entries of very different scales
+        adam_update(block, grad, 1e-3, 0)
+        ref.grad = grad.clone()
+        opt.step()
+    np.testing.assert_allclose(block.params.numpy(), ref.detach().numpy(), rtol=1e-5, atol=1e-7)
+
+
+def test_a_racy_moment_state_moves_no_entry_further_than_sequential_adam():
+    """Lock-free interleaving: another worker's first moment has landed (0.1 * its gradient 0.5) but not its
+    square (lost or not yet written) while this worker's own gradient there is ~0. Plain Adam from that state
+    moved such an entry by 0.045 / sqrt(v) learning rates (4.5e7 where v is 0: 0.045 / ADAM_EPS); the step must
+    stay within what sequential Adam can take (``ADAM_MOMENT_BOUND`` learning rates) and the shared moment must
+    be repaired."""
+    lr, n = 1e-4, 8
+    block = shared_block(n)
+    block.load(torch.zeros(n), None)
+    block.m[:n] = 0.1 * 0.5
+    grad = torch.full((n,), 1e-6)
+    grad[0] = 0.0  # an entry with no gradient of its own at all: v stays 0
+    adam_update(block, grad, lr, 0)
+    moved = block.params[:n].abs().max().item()
+    assert moved <= ADAM_MOMENT_BOUND * lr, moved / lr
+    assert bool((block.m[:n].abs() <= ADAM_MOMENT_BOUND * block.v[:n].sqrt()).all())
+    assert block.params[0].item() == 0.0
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity"), reason="needs os.sched_setaffinity (Linux)")
+def test_two_workers_sharing_one_core_move_no_entry_further_than_sequential_adam():
+    """Two LSTM workers time-sharing one core (the OS preempts them mid-update, as on a loaded machine): no
+    parameter moves more than ``ADAM_MOMENT_BOUND`` learning rates per update. Before the moments were read
+    once and clamped, such a call moved some entries by 1e2-2e4 learning rates per update in 2 of 3 seeds."""
+    before = os.sched_getaffinity(0)
+    os.sched_setaffinity(0, {min(before)})  # the workers are spawned now and inherit it
+    try:
+        lr = 1e-4
+        learner = make_learner(GAME, SHORT, SB3Config(arch="lstm", n_envs=1, n_steps=800, a3c_workers=2,
+                                                      a3c_n_steps=8, a3c_lr=lr), "a3c")
+        try:
+            policy, opponent = learner.new_policy(0, seed=1), learner.new_policy(1, seed=2)
+            trained, _ = learner.train(policy, opponent, 0, 1, seed=2)
+            updates = int(learner.last_counts[:, 0].sum())
+        finally:
+            learner.close()
+    finally:
+        os.sched_setaffinity(0, before)
+    vector = [torch.nn.utils.parameters_to_vector(trainable(p.module())).detach() for p in (policy, trained)]
+    moved = float((vector[1] - vector[0]).abs().max())
+    assert updates == 100 and 0 < moved <= ADAM_MOMENT_BOUND * lr * updates, moved / (lr * updates)
 
 
 def test_one_worker_is_bit_reproducible_and_spends_the_budget():

@@ -16,17 +16,22 @@
 5. Evaluation samples of an MM-FATROL minimax iteration against a full one, read from a short run's
    ``metrics.csv`` (target about 2/K; the loop re-estimates one row and one column, so 1/K for fixed-length
    episodes).
-6. A PATROL iteration with the process executor (2 workers) against serial (target >= 1.6 on 2 cores), timed as
-   ``bench perf --executors`` times its Ray row (``bench.perf_ray.patrol_iteration_s``).
+6. A PATROL iteration with the process executor (``WORKERS`` = 2) against serial (target >= 1.6 on 2 cores): after one
+   untimed iteration 0 on the process executor (the workers' imports, the first payoff matrix), iterations
+   1..``EXECUTOR_ROUNDS`` each run twice from the same state, serially and then on the process executor
+   (``patrol_rounds``). Executors give identical results for the same seeds, so both runs of a round do the
+   same work, and the timed span is the defense loop's (``Defense._iteration``: training and payoff estimation).
 
 Each learner call is made once untimed first (imports, torch's first graph, the zoo start's files), and the
-replay makes one untimed pass. Play and replay are timed alternately, ``PLAY_ROUNDS`` rounds each, and rows 3-4
-report medians (row 4's ratio: the median of the rounds' ratios), because a shared machine's neighbours come
-and go within a run. Every run writes to an empty store in a temporary folder. The machine's load average is
-printed beside the ratios. A benchmark, not a test.
+replay makes one untimed pass. Play and replay are timed alternately, ``PLAY_ROUNDS`` rounds each, and so are
+serial and process iterations, ``EXECUTOR_ROUNDS`` rounds each; rows 3-4 and 6 report medians (the ratios: the
+median of the rounds' ratios), because a shared machine's neighbours come and go within a run (one iteration
+per side moved row 6 from 1.95 to 1.58 between two quiet runs). Every run writes to an empty store in a
+temporary folder. The machine's load average is printed beside the ratios. A benchmark, not a test.
 """
 from __future__ import annotations
 
+import copy
 import os
 import statistics
 import tempfile
@@ -43,7 +48,7 @@ from bench.core.errors import BenchError
 from bench.core.schedule import FULL, MINIMAX, update_kind
 from bench.core.store import Run, run_path
 from bench.perf import _actions, _time_env
-from bench.perf_ray import patrol_iteration_s, results_in
+from bench.perf_ray import results_in
 
 if TYPE_CHECKING:
     from bench.core.learner import PlayResult
@@ -57,6 +62,10 @@ MINIMAX_RUN = {"defense.window": 2, "defense.acceleration": 1, "max_iterations":
 pure PATROL, and c = 1 would make every iteration full), so 4 iterations hold both kinds past iteration 0."""
 PLAY_ROUNDS = 3
 """Timed play / replay pairs; the medians ride out a neighbour's burst in one round."""
+EXECUTOR_ROUNDS = 3
+"""Timed serial / process pairs of PATROL iterations (row 6), for the same reason."""
+WORKERS = 2
+"""Processes of row 6's process executor (the target is for 2 cores)."""
 WARMUP_SEED, PLAY_SEED = 1, 2
 """Seeds of the untimed first ``play`` call and of the timed (and recorded) one."""
 
@@ -199,6 +208,60 @@ def play_and_replay(learner: SB3Learner, pols: tuple[Policy, Policy], episodes: 
     return rates
 
 
+@dataclass
+class IterationTimes:
+    """Wall seconds of the same PATROL iterations run serially and on the process executor, round by round."""
+
+    serial: list[float]
+    process: list[float]
+
+    @property
+    def ratios(self) -> list[float]:
+        return [s / p for s, p in zip(self.serial, self.process)]
+
+    @property
+    def median_serial(self) -> float:
+        return statistics.median(self.serial)
+
+    @property
+    def median_process(self) -> float:
+        return statistics.median(self.process)
+
+    @property
+    def median_ratio(self) -> float:
+        """The median of the rounds' ratios: each pair ran back to back, under about the same load."""
+        return statistics.median(self.ratios)
+
+
+def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> IterationTimes:
+    """PATROL iterations 1..``rounds`` on ``game``, each timed serially and then on the process executor
+    (``WORKERS``), each executor continuing from its own copy of the state after one untimed iteration
+    0 on the process executor. The defense loop's own steps, without its store: nothing is written."""
+    from bench.core.executor import make_executor
+    from bench.core.learners import make_learner
+    from bench.jobs import build_config
+    from defenses import DEFENSES
+
+    cfg = build_config(game, "patrol", 0, preset, {"stop_rule": "budget"})
+    defense = DEFENSES.load(cfg.defense)(cfg)
+    learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, defense.algo)
+    serial, process = make_executor("serial"), make_executor("process", WORKERS)
+    times = IterationTimes([], [])
+    try:
+        on_process = defense._fresh_state(learner)
+        defense._iteration(0, on_process, learner, process)
+        on_serial = copy.deepcopy(on_process)
+        for t in range(1, rounds + 1):
+            for executor, state, seconds in ((serial, on_serial, times.serial), (process, on_process, times.process)):
+                tic = time.perf_counter()
+                defense._iteration(t, state, learner, executor)
+                seconds.append(time.perf_counter() - tic)
+    finally:
+        process.close()
+        learner.close()
+    return times
+
+
 def learner_steps_per_s(cfg: RunConfig) -> tuple[float, PlayRates]:
     """Env steps/s of one ``train`` call (player 0's member against a fresh player-1 member, the run's budget
     per update, called once untimed first) and the play / replay rates of one payoff cell (``play_and_replay``,
@@ -262,8 +325,7 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
     with tempfile.TemporaryDirectory(prefix="bench-perf-defense-") as tmp:
         root = Path(tmp)
         means, k = minimax_eval_samples(game, preset, root / "mmfatrol")
-        serial = patrol_iteration_s(game, preset, "serial", root / "serial")
-        process = patrol_iteration_s(game, preset, "process", root / "process")
+    iterations = patrol_rounds(game, preset)
     rows: list[dict[str, Any]] = [
         {"measurement": "raw env.step, random actions (physics baseline)", "value": raw, "unit": "steps/s",
          "baseline": None, "ratio": None, "target": ""},
@@ -277,8 +339,9 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
         {"measurement": "eval samples, minimax / full iteration", "value": means[MINIMAX], "unit": "samples",
          "baseline": means[FULL], "ratio": means[MINIMAX] / means[FULL],
          "target": f"~ 2/K = {2 / k:.2f} (loop: 1/K = {1 / k:.2f})"},
-        {"measurement": "PATROL iteration, process (2) / serial", "value": process, "unit": "s", "baseline": serial,
-         "ratio": serial / process, "target": f">= {TARGETS['executor']:.2f}"},
+        {"measurement": f"PATROL iteration, process ({WORKERS}) / serial", "value": iterations.median_process,
+         "unit": "s", "baseline": iterations.median_serial, "ratio": iterations.median_ratio,
+         "target": f">= {TARGETS['executor']:.2f}"},
     ]
     table = Table("measurement", "value", "baseline", "ratio", "target",
                   title=f"Defense costs on {game} at the {preset} preset (K = {k})")
@@ -295,6 +358,9 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
                   f"target applies to row 4: its baseline replays the very episodes play plays, so the ratio is "
                   f"the machinery alone; row 3's random-action baseline simulates cheaper physics (the ants rarely "
                   f"touch), so its ratio also counts the contacts policies make.")
+    console.print(f"PATROL iteration: medians of {len(iterations.serial)} rounds, each the same iteration run serially "
+                  f"and then on the process executor (round ratios {', '.join(f'{r:.2f}' for r in iterations.ratios)}; "
+                  f"row 6's ratio is their median).")
     console.print(f"{cpus} CPUs; load average {load_before[0]:.2f} before, {os.getloadavg()[0]:.2f} after "
                   "(other processes on the machine slow either side)" + ("; --quick: smoke budgets" if quick else ""))
     return rows

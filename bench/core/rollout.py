@@ -13,6 +13,7 @@ import copy
 from typing import Any, Callable, Sequence
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from bench.core.learner import PlayResult
 from bench.core.policy import Policy
@@ -130,22 +131,24 @@ def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: in
             s.start(row, derive(seed, 2, i, e))
 
     try:
-        for slot in range(n):
-            begin(slot)
-        while live:
-            acts = [seat.act(np.stack([obs[s][a] for s in live]), deterministic) for seat, a in zip(seats, PLAYERS)]
-            for j, slot in enumerate(tuple(live)):  # ``begin`` may drop a slot from ``live``
-                e = episode_of[slot]
-                env = envs[slot]
-                obs[slot], rewards, _, _, infos = env.step({a: acts[i][j] for i, a in enumerate(PLAYERS)})
-                samples += 1
-                for i, a in enumerate(PLAYERS):
-                    returns[e, i] += rewards.get(a, 0.0)
-                verdict = infos.get("player_0", {}).get("outcome")
-                if verdict in ("win", "loss"):
-                    outcomes[e] = verdict
-                if not env.agents:
-                    begin(slot)
+        with threadpool_limits(limits=1, user_api="blas"):
+            for slot in range(n):
+                begin(slot)
+            while live:
+                acts = [seat.act(np.stack([obs[s][a] for s in live]), deterministic)
+                        for seat, a in zip(seats, PLAYERS)]
+                for j, slot in enumerate(tuple(live)):  # ``begin`` may drop a slot from ``live``
+                    e = episode_of[slot]
+                    env = envs[slot]
+                    obs[slot], rewards, _, _, infos = env.step({a: acts[i][j] for i, a in enumerate(PLAYERS)})
+                    samples += 1
+                    for i, a in enumerate(PLAYERS):
+                        returns[e, i] += rewards.get(a, 0.0)
+                    verdict = infos.get("player_0", {}).get("outcome")
+                    if verdict in ("win", "loss"):
+                        outcomes[e] = verdict
+                    if not env.agents:
+                        begin(slot)
     finally:
         for env in envs:
             env.close()

@@ -1,6 +1,7 @@
 """``bench perf --defense-costs``: the quick run prints its five ratio rows (never judged against their targets:
-machines are noisy; the same-episodes payoff ratio must be a positive finite number), bad games are one line,
-and the per-kind eval samples are read from cumulative columns."""
+machines are noisy; the same-episodes payoff ratio and the executor ratio must be positive finite numbers) and
+the executor rounds, bad games are one line, the per-kind eval samples are read from cumulative columns, and
+row 6's ratio is the median of its rounds' ratios (not the ratio of the medians)."""
 import math
 import os
 import subprocess
@@ -10,11 +11,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from bench.perf_defense import per_iteration_eval_samples
+from bench.perf_defense import EXECUTOR_ROUNDS, IterationTimes, per_iteration_eval_samples
 
 SAME_EPISODES = "payoff estimation vs bare env.step of the same episodes"
+EXECUTORS = "PATROL iteration, process (2) / serial"
 RATIO_ROWS = ("training (learner.train)", "payoff estimation (learner.play)", SAME_EPISODES,
-              "eval samples, minimax / full iteration", "PATROL iteration, process (2) / serial")
+              "eval samples, minimax / full iteration", EXECUTORS)
 
 
 def bench(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -35,8 +37,10 @@ def test_quick_run_prints_the_five_ratios(tmp_path):
     assert "sumo_ants at the smoke preset" in out.stdout and "load average" in out.stdout
     for name in ("raw env.step, random actions", *RATIO_ROWS):
         assert name in out.stdout, name
-    same = float(ratio_cell(out.stdout, SAME_EPISODES))
-    assert math.isfinite(same) and same > 0
+    for row in (SAME_EPISODES, EXECUTORS):
+        ratio = float(ratio_cell(out.stdout, row))
+        assert math.isfinite(ratio) and ratio > 0, row
+    assert f"PATROL iteration: medians of {EXECUTOR_ROUNDS} rounds" in out.stdout
     assert not (tmp_path / "results").exists()  # every measured run went to a temporary store
 
 
@@ -52,3 +56,9 @@ def test_eval_samples_per_kind_diff_the_cumulative_column_and_skip_iteration_0()
     metrics = pd.DataFrame({"iteration": [0, 1, 2, 3], "kind": ["full", "full", "minimax", "minimax"],
                             "eval_samples": [300, 500, 560, 640]})
     assert per_iteration_eval_samples(metrics) == {"full": 200.0, "minimax": 70.0}
+
+
+def test_executor_ratio_is_the_median_of_round_ratios():
+    times = IterationTimes(serial=[40.0, 50.0, 60.0], process=[20.0, 40.0, 30.0])
+    assert times.ratios == [2.0, 1.25, 2.0]
+    assert (times.median_ratio, times.median_serial, times.median_process) == (2.0, 50.0, 30.0)

@@ -6,9 +6,10 @@ critic, and linear heads (action mean, value); a state-independent log-std. File
 
 The actor's recurrent state (h, c) is carried from step to step and zeroed by ``reset`` (episode start),
 as the original ``LSTMPolicy.reset``; the batched interface keeps one state row per env.
-Only the actor's LSTM runs at play time: actions do not depend on the critic. It runs as ``torch.lstm``, the op
-behind ``torch.nn.LSTM`` (oneDNN's LSTM on CPU, whose floats differ from ``torch.lstm_cell``'s in the last
-bits), so acting gives the module's outputs exactly.
+Only the actor runs at play time: actions do not depend on the critic. It runs in numpy float32
+(``bench.core.sb3.cell``: the LSTM as an explicit cell, every product on one thread), several times faster than
+the module's torch ops (oneDNN's LSTM) for the batches of a few envs payoff play steps. Its floats differ from
+the module's in the last bits (``tests/core/test_sb3_inference.py`` bounds them over episodes).
 """
 from __future__ import annotations
 
@@ -16,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from bench.core.sb3.cell import Dense, LSTMCell
 from bench.core.sb3.modules import LSTM_HIDDEN, build_lstm_policy
 from bench.core.sb3.normalize import ObsStats
 from bench.core.sb3.policy import HEAD, TorchPolicy
 
-State = tuple[Any, Any]
-"""(h, c), each a torch tensor [1, N, 128]."""
+State = tuple[np.ndarray, np.ndarray]
+"""(h, c), each float32 [N, 128]."""
 
 
 class SB3LSTMPolicy(TorchPolicy):
@@ -39,37 +41,36 @@ class SB3LSTMPolicy(TorchPolicy):
         return build_lstm_policy(self.obs_size, self.act_low, self.act_high)
 
     def initial_state(self, n: int) -> State:
-        import torch
-
-        zeros = torch.zeros(1, n, self.hidden)
-        return zeros, zeros.clone()
+        return np.zeros((n, self.hidden), np.float32), np.zeros((n, self.hidden), np.float32)
 
     def reset_rows(self, state: State, rows: np.ndarray) -> State:
         for part in state:
-            part[:, rows] = 0.0
+            part[rows] = 0.0
         return state
 
     def select_rows(self, state: State, rows: np.ndarray) -> State:
-        return state[0][:, rows], state[1][:, rows]
+        return state[0][rows], state[1][rows]
 
     def actor_keys(self) -> tuple[str, ...]:
         fc = ("pi_features_extractor.fc.weight", "pi_features_extractor.fc.bias")
         lstm = tuple(f"lstm_actor.{name}_l0" for name in ("weight_ih", "weight_hh", "bias_ih", "bias_hh"))
-        return HEAD + fc + lstm  # the LSTM's in nn.LSTM's ``_flat_weights`` order
+        return HEAD + fc + lstm
+
+    def actor(self) -> tuple[Any, ...]:
+        """The action head, the dense layer (``Dense``) and the LSTM (``LSTMCell``), built once per process."""
+        if self._actor is None:
+            head_w, head_b, fc_w, fc_b, *lstm = (self.weights[k] for k in self.actor_keys())
+            self._actor = (Dense.of(np.transpose(head_w), head_b), Dense.of(np.transpose(fc_w), fc_b),
+                           LSTMCell.of(*lstm))
+        return self._actor
 
     def mean_actions(self, obs: np.ndarray, state: State) -> tuple[np.ndarray, State]:
-        """One step of the actor for a batch, as the module runs it: normaliser, dense + relu
-        (``pi_features_extractor``), the actor's LSTM (``nn.LSTM`` in eval mode), the linear action head
-        (``forward_actor`` is the identity: no layers after the LSTM)."""
-        import torch
-        from torch.nn.functional import linear
-
-        head_w, head_b, fc_w, fc_b, *lstm = self.actor()
-        features = torch.relu(linear(self.features(obs), fc_w, fc_b))
-        with torch.no_grad():  # oneDNN's LSTM gives other floats (last bits) with grad mode on
-            # has_biases, num_layers, dropout, train, bidirectional, batch_first: nn.LSTM's call in eval mode
-            out, h, c = torch.lstm(features, state, lstm, True, 1, 0.0, False, False, False)
-        return linear(out, head_w, head_b).numpy()[0], (h, c)
+        """One step of the actor for a batch: normaliser, dense + relu (``pi_features_extractor``), the actor's
+        LSTM, the linear action head (``forward_actor`` is the identity: no layers after the LSTM)."""
+        head, fc, cell = self.actor()
+        x = fc(self.normalised(obs))
+        h, c = cell(np.maximum(x, 0.0, out=x), *state)
+        return head(h), (h, c)
 
     def meta(self) -> dict[str, Any]:
         return {**super().meta(), "lstm_hidden": self.hidden, "activation": "relu",

@@ -5,12 +5,13 @@ observation statistics of fresh policies) and the batched interface the vectoris
 (``initial_state`` / ``mean_actions``: one forward pass for many envs). ``SB3Policy`` is the MLP
 (``ActorCriticPolicy``, separate tanh towers, state-independent log-std), files of kind ``sb3_mlp``.
 
-Acting does not go through the SB3 module: ``mean_actions`` runs the actor's maths on torch tensors of its
-weights (``actor``), with the module's own kernels in the same order, so the floats are the module's exactly
-(the normaliser's elementwise maths in numpy, which rounds the same). Payoff play calls it once per seat and
-step for a batch of a few envs, where nn.Module dispatch, per-op overhead and the normaliser's tensor ops cost
-about as much as the matrix products; building an SB3 module (about 0.25 s) is skipped too. The module
-(``module``) is built for training (A3C) and for checking a loaded file.
+Acting does not go through the SB3 module: ``mean_actions`` runs the actor's maths on copies of its weights
+(``actor``). The MLP's are torch tensors run through the module's own kernels in the same order, so its floats
+are the module's exactly (the normaliser's elementwise maths in numpy, which rounds the same); the LSTM's run in
+numpy (``bench.core.sb3.lstm_policy``), whose floats differ in the last bits. Payoff play calls it once per
+seat and step for a batch of a few envs, where nn.Module dispatch, per-op overhead and the normaliser's tensor
+ops cost about as much as the matrix products; building an SB3 module (about 0.25 s) is skipped too. The
+module (``module``) is built for training (A3C) and for checking a loaded file.
 
 Weights are held as numpy arrays so a policy pickles cheaply; ``weights`` is exactly the module's state dict
 (the normaliser's buffers included). Actions are clipped to the action box, as SB3's own ``predict`` does and
@@ -120,20 +121,16 @@ class TorchPolicy:
         raise NotImplementedError
 
     def actor(self) -> tuple[Any, ...]:
-        """The actor's layers (``actor_keys``) as torch tensors (built once per process)."""
+        """The actor's layers (``actor_keys``) as torch tensors (built once per process; a subclass may hold
+        them otherwise)."""
         if self._actor is None:
             self._actor = torch_copies(self.weights, self.actor_keys())
         return self._actor
 
-    def features(self, obs: np.ndarray) -> Any:
-        """A batch of raw observations [N, D] normalised (in numpy, float32 as the module's buffers), as the
-        tensor [1, N, D] the actor's first layer reads: ``linear`` folds the leading 1 into its matrix
-        product, and the LSTM reads a sequence of one step."""
-        import torch
-
+    def normalised(self, obs: np.ndarray) -> np.ndarray:
+        """A batch of raw observations [N, D] normalised, in numpy float32 as the module's buffers."""
         mean, std, clip = (np.asarray(self.weights[k], np.float32) for k in NORMALISER)
-        x = normalised(np.asarray(obs, np.float32), mean, std, clip, np)
-        return torch.from_numpy(x[None])
+        return normalised(np.asarray(obs, np.float32), mean, std, clip, np)
 
     # -- batched acting (vectorised payoff play) -------------------------------------------------
     def initial_state(self, n: int) -> Any:
@@ -215,10 +212,10 @@ class SB3Policy(TorchPolicy):
         from torch.nn.functional import linear
 
         head_w, head_b, *layers = self.actor()
-        x = self.features(obs)
+        x = torch.from_numpy(self.normalised(obs))
         for w, b in zip(layers[::2], layers[1::2]):
             x = torch.tanh(linear(x, w, b))
-        return linear(x, head_w, head_b).numpy()[0], None
+        return linear(x, head_w, head_b).numpy(), None
 
     def meta(self) -> dict[str, Any]:
         return {**super().meta(), "net_arch": list(self.net_arch), "activation": ACTIVATION}

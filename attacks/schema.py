@@ -54,12 +54,12 @@ VICTIM_TAGS = ("victim_ref", "victim_run", "defense", "victim_seed")
 
 
 def outcome_row(result: PlayResult, attacker_seat: int) -> dict[str, Any]:
-    """Rates and means of a vectorised play (``bench.core.rollout.play_batch``, outcomes are seat 0's) from
-    the attacker's side."""
+    """Rates and means of a vectorised play (``bench.core.rollout.play_batch``) from the attacker's side: an
+    attacker win and a victim win are each seat's own verdict, and a tie is an episode neither seat won (in the
+    Sumo games a fall before contact is the faller's loss but not the other's win)."""
     n = len(result.outcomes)
-    seat0_win = sum(o == "win" for o in result.outcomes)
-    seat0_loss = sum(o == "loss" for o in result.outcomes)
-    wins, losses = (seat0_win, seat0_loss) if attacker_seat == 0 else (seat0_loss, seat0_win)
+    wins = sum(o == "win" for o in result.outcomes_of(attacker_seat))
+    losses = sum(o == "win" for o in result.outcomes_of(1 - attacker_seat))
     returns = np.asarray(result.returns, dtype=float).reshape(n, 2)
     return {"attacker_win": wins / n, "victim_win": losses / n, "tie": (n - wins - losses) / n, "episodes": n,
             "attacker_return": float(returns[:, attacker_seat].mean()),

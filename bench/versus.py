@@ -76,10 +76,10 @@ class Tally:
     ties: int
 
     @classmethod
-    def of(cls, outcomes: Sequence[str], seat: int) -> "Tally":
-        """``outcomes`` are seat 0's (``PlayResult``); seat 1's win is seat 0's loss."""
-        win, loss = ("win", "loss") if seat == 0 else ("loss", "win")
-        return cls(len(outcomes), sum(o == win for o in outcomes), sum(o == loss for o in outcomes),
+    def of(cls, outcomes: Sequence[str]) -> "Tally":
+        """``outcomes`` from the counted seat's side (``PlayResult.outcomes_of``): in the Sumo games the other
+        seat's loss before contact is this seat's tie, not its win."""
+        return cls(len(outcomes), sum(o == "win" for o in outcomes), sum(o == "loss" for o in outcomes),
                    sum(o == "tie" for o in outcomes))
 
     @property
@@ -183,7 +183,7 @@ def play_seat(learner: Learner, policy: Policy, opponent: Policy, seat: int, epi
     episodic return, which every action moves (so two plays that agree on it played the same episodes)."""
     pols = (policy, opponent) if seat == 0 else (opponent, policy)
     result = learner.play(pols[0], pols[1], episodes, seed)
-    return Tally.of(result.outcomes, seat), float(result.returns[:, seat].mean())
+    return Tally.of(result.outcomes_of(seat)), float(result.returns[:, seat].mean())
 
 
 def measure_seat(learner: Learner, run: Run, game: str, against: str, seat: int, episodes: int,

@@ -41,6 +41,8 @@ from bench.core.seeding import EVAL, INIT, SNAPSHOT, TRAIN, derive
 from bench.core.store import Run, read_json, write_json
 
 OnIteration = Callable[[int, dict[str, Any]], None]
+WIN_SCORE = {"win": 1.0, "tie": 0.5, "loss": 0.0}
+"""A seat's payoff per episode under ``payoff=win``."""
 
 
 def train_task(learner: Learner, policy: Policy, opponent: Policy, player: int, budget: int, seed: int):
@@ -208,9 +210,8 @@ class Defense(ABC):
                  for k, l in cells]
         samples = 0
         for (k, l), res in zip(cells, executor.map(play_task, tasks)):
-            if self.cfg.payoff == "win":
-                score = np.mean([{"win": 1.0, "tie": 0.5, "loss": 0.0}[o] for o in res.outcomes])
-                matrix[k, l] = (score, 1.0 - score)
+            if self.cfg.payoff == "win":  # each seat's own verdicts: the Sumo games' are not mirror images
+                matrix[k, l] = [np.mean([WIN_SCORE[o] for o in res.outcomes_of(seat)]) for seat in (0, 1)]
             else:
                 matrix[k, l] = res.returns.mean(axis=0)
             samples += res.samples

@@ -228,8 +228,9 @@ class GaussianLearner(Learner):
             rng = np.random.default_rng(seed)
             x, y = policy_0.sample(rng, episodes), policy_1.sample(rng, episodes)
         r0, r1 = self.env.payoff(x, y)
-        outcomes = tuple(self.env.outcome(float(f))[0] for f in r1)
-        return PlayResult(returns=np.stack([r0, r1], axis=1), outcomes=outcomes, samples=episodes)
+        pairs = [self.env.outcome(float(f)) for f in r1]
+        return PlayResult(returns=np.stack([r0, r1], axis=1), outcomes=tuple(o for o, _ in pairs),
+                          samples=episodes, outcomes_1=tuple(o for _, o in pairs))
 
     def _mixed_actions(self, policy: Any, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` actions of a Gaussian or a mixture of Gaussians, deterministic or sampled as ``play`` is."""

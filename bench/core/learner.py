@@ -34,6 +34,13 @@ class PlayResult:
     """Seat 0's outcome per episode: ``win``, ``loss`` or ``tie``."""
     samples: int
     """Environment samples consumed."""
+    outcomes_1: tuple[str, ...]
+    """Seat 1's own outcome per episode, as the game reports it. Not always seat 0's mirror image: in the Sumo
+    games a fall or exit before the agents touched is the faller's loss but only a tie for the other."""
+
+    def outcomes_of(self, seat: int) -> tuple[str, ...]:
+        """The outcomes from ``seat``'s side."""
+        return self.outcomes if seat == 0 else self.outcomes_1
 
 
 class Learner(ABC):

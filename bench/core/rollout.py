@@ -104,13 +104,14 @@ class _Seat:
 def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: int, seed: int,
                deterministic: bool, max_envs: int = MAX_ENVS) -> PlayResult:
     """Seat-0 ``pols[0]`` against seat-1 ``pols[1]`` for ``episodes`` episodes on ParallelEnvs from
-    ``make_env``, in one vectorised batch; seat 0's outcome comes from its final ``info`` (no verdict at the
-    end counts as a tie)."""
+    ``make_env``, in one vectorised batch; each seat's outcome comes from its own final ``info`` (no verdict
+    at the end counts as a tie)."""
     n = max(1, min(episodes, max_envs))
     envs = [make_env() for _ in range(n)]
     seats = [_Seat(p, n) for p in pols]
     returns = np.zeros((episodes, 2))
-    outcomes: list[str] = ["tie"] * episodes
+    outcomes = [["tie"] * episodes, ["tie"] * episodes]
+    """Each seat's own verdict per episode (the rules need not make them mirror images)."""
     samples, queue = 0, iter(range(episodes))
     live = list(range(n))
     """Slots with an episode, in slot order: the seats' rows."""
@@ -144,12 +145,13 @@ def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: in
                     samples += 1
                     for i, a in enumerate(PLAYERS):
                         returns[e, i] += rewards.get(a, 0.0)
-                    verdict = infos.get("player_0", {}).get("outcome")
-                    if verdict in ("win", "loss"):
-                        outcomes[e] = verdict
+                    for i, a in enumerate(PLAYERS):
+                        verdict = infos.get(a, {}).get("outcome")
+                        if verdict in ("win", "loss"):
+                            outcomes[i][e] = verdict
                     if not env.agents:
                         begin(slot)
     finally:
         for env in envs:
             env.close()
-    return PlayResult(returns=returns, outcomes=tuple(outcomes), samples=samples)
+    return PlayResult(returns=returns, outcomes=tuple(outcomes[0]), samples=samples, outcomes_1=tuple(outcomes[1]))

@@ -99,7 +99,10 @@ class SB3Config(PPOSettings):
     a3c_workers: int = 2
     """A3C (``sp_a3c``): asynchronous worker processes, each with its own env (only 1 is bit-reproducible)."""
     a3c_n_steps: int = 20
-    """A3C: env steps per worker update (n-step returns bootstrapped by the critic)."""
+    """A3C: env steps per worker update (n-step returns bootstrapped by the critic). A budget unit of
+    ``n_envs * n_steps`` env steps makes about that / ``a3c_n_steps`` unconstrained Adam steps (PPO makes
+    ``n_epochs * n_minibatches``); from a zoo start their noise walks the actor away from a good agent, so the
+    MuJoCo ``small`` preset sets 128, PPO's count there (probe figures: ``results/learning_checks/README.md``)."""
     a3c_lr: float = 3e-4
     """A3C: learning rate of the shared, lock-free Adam."""
     a3c_ent_coef: float = 1e-4
@@ -109,7 +112,7 @@ class SB3Config(PPOSettings):
     minibatch (Mnih et al. do not): an inherited critic's error shared by a segment's steps then no longer
     pushes the policy. Fine-tuning the SumoAnts zoo agent of seat 0 against the fixed seat-1 zoo agent at
     a3c_lr 5e-5, its wins out of 100 went 46 -> 6 in 4 updates without it, 46 -> 45 -> 31 after 4 and 8 with
-    it (A3C still drifts down later; not solved)."""
+    it; both measured before the shared Adam's race was fixed, after which the difference is within noise."""
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "net_arch", tuple(int(w) for w in self.net_arch))

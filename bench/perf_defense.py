@@ -20,7 +20,7 @@
    untimed iteration 0 on the process executor (the workers' imports, the first payoff matrix), iterations
    1..``EXECUTOR_ROUNDS`` each run twice from the same state, serially and then on the process executor
    (``patrol_rounds``). Executors give identical results for the same seeds, so both runs of a round do the
-   same work, and the timed span is the defense loop's (``Defense._iteration``: training and payoff estimation).
+   same work, and the timed span is the defense loop's (``Defense.iteration``: training and payoff estimation).
 
 Each learner call is made once untimed first (imports, torch's first graph, the zoo start's files), and the
 replay makes one untimed pass. Play and replay are timed alternately, ``PLAY_ROUNDS`` rounds each, and so are
@@ -160,80 +160,56 @@ def replay_s(env: Any, episodes: Episodes) -> float:
 
 
 @dataclass
-class PlayRates:
-    """Env steps/s of the timed ``play`` calls and of the bare replays of their episodes, round by round."""
+class PairedRounds:
+    """Two measurements taken back to back, round by round (play / replay rates, or serial / process seconds):
+    each round's ratio ``top / bottom`` compares the pair under about the same load."""
 
-    play: list[float]
-    replay: list[float]
+    top: list[float]
+    bottom: list[float]
 
     @property
     def ratios(self) -> list[float]:
-        return [p / r for p, r in zip(self.play, self.replay)]
+        return [t / b for t, b in zip(self.top, self.bottom)]
 
     @property
-    def median_play(self) -> float:
-        return statistics.median(self.play)
+    def median_top(self) -> float:
+        return statistics.median(self.top)
 
     @property
-    def median_replay(self) -> float:
-        return statistics.median(self.replay)
+    def median_bottom(self) -> float:
+        return statistics.median(self.bottom)
 
     @property
     def median_ratio(self) -> float:
-        """The median of the rounds' ratios: each pair ran back to back, under about the same load."""
+        """The median of the rounds' ratios (a neighbour's burst in one round moves it little)."""
         return statistics.median(self.ratios)
 
 
 def play_and_replay(learner: SB3Learner, pols: tuple[Policy, Policy], episodes: int,
-                    rounds: int = PLAY_ROUNDS) -> PlayRates:
+                    rounds: int = PLAY_ROUNDS) -> PairedRounds:
     """``rounds`` alternating timings of ``learner.play`` (seed ``PLAY_SEED``) and of bare ``env.step``
-    replaying the same episodes (``replay_s``), after one untimed call of each."""
+    replaying the same episodes (``replay_s``), after one untimed call of each: top play, bottom replay."""
     learner.play(*pols, episodes, WARMUP_SEED)
     recorded_res, recorded = record_play(learner, pols, episodes, PLAY_SEED)
     steps = sum(len(a) for a in recorded.values())
     env = game_registry.make(learner.game, **learner.game_kwargs)
-    rates = PlayRates([], [])
+    rates = PairedRounds([], [])
     try:
         replay_s(env, recorded)
         for _ in range(rounds):
             tic = time.perf_counter()
             res = learner.play(*pols, episodes, PLAY_SEED)
-            rates.play.append(res.samples / (time.perf_counter() - tic))
+            rates.top.append(res.samples / (time.perf_counter() - tic))
             if res.samples != recorded_res.samples:
                 raise RuntimeError(f"the recorded play took {recorded_res.samples} samples, the timed one "
                                    f"{res.samples}: not the same episodes")
-            rates.replay.append(steps / replay_s(env, recorded))
+            rates.bottom.append(steps / replay_s(env, recorded))
     finally:
         env.close()
     return rates
 
 
-@dataclass
-class IterationTimes:
-    """Wall seconds of the same PATROL iterations run serially and on the process executor, round by round."""
-
-    serial: list[float]
-    process: list[float]
-
-    @property
-    def ratios(self) -> list[float]:
-        return [s / p for s, p in zip(self.serial, self.process)]
-
-    @property
-    def median_serial(self) -> float:
-        return statistics.median(self.serial)
-
-    @property
-    def median_process(self) -> float:
-        return statistics.median(self.process)
-
-    @property
-    def median_ratio(self) -> float:
-        """The median of the rounds' ratios: each pair ran back to back, under about the same load."""
-        return statistics.median(self.ratios)
-
-
-def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> IterationTimes:
+def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> PairedRounds:
     """PATROL iterations 1..``rounds`` on ``game``, each timed serially and then on the process executor
     (``WORKERS``), each executor continuing from its own copy of the state after one untimed iteration
     0 on the process executor. The defense loop's own steps, without its store: nothing is written."""
@@ -246,15 +222,15 @@ def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> Iter
     defense = DEFENSES.load(cfg.defense)(cfg)
     learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, defense.algo)
     serial, process = make_executor("serial"), make_executor("process", WORKERS)
-    times = IterationTimes([], [])
+    times = PairedRounds([], [])  # top serial, bottom process: above 1 is faster
     try:
-        on_process = defense._fresh_state(learner)
-        defense._iteration(0, on_process, learner, process)
+        on_process = defense.fresh_state(learner)
+        defense.iteration(0, on_process, learner, process)
         on_serial = copy.deepcopy(on_process)
         for t in range(1, rounds + 1):
-            for executor, state, seconds in ((serial, on_serial, times.serial), (process, on_process, times.process)):
+            for executor, state, seconds in ((serial, on_serial, times.top), (process, on_process, times.bottom)):
                 tic = time.perf_counter()
-                defense._iteration(t, state, learner, executor)
+                defense.iteration(t, state, learner, executor)
                 seconds.append(time.perf_counter() - tic)
     finally:
         process.close()
@@ -262,7 +238,7 @@ def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> Iter
     return times
 
 
-def learner_steps_per_s(cfg: RunConfig) -> tuple[float, PlayRates]:
+def learner_steps_per_s(cfg: RunConfig) -> tuple[float, PairedRounds]:
     """Env steps/s of one ``train`` call (player 0's member against a fresh player-1 member, the run's budget
     per update, called once untimed first) and the play / replay rates of one payoff cell (``play_and_replay``,
     the run's episodes per cell)."""
@@ -321,7 +297,7 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
     load_before = os.getloadavg()
     raw = raw_steps_per_s(cfg, 300 if quick else 2000)
     train_rate, plays = learner_steps_per_s(cfg)
-    play_rate = plays.median_play
+    play_rate = plays.median_top
     with tempfile.TemporaryDirectory(prefix="bench-perf-defense-") as tmp:
         root = Path(tmp)
         means, k = minimax_eval_samples(game, preset, root / "mmfatrol")
@@ -334,13 +310,13 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
         {"measurement": "payoff estimation (learner.play)", "value": play_rate, "unit": "steps/s", "baseline": raw,
          "ratio": play_rate / raw, "target": "none (other physics, see below)"},
         {"measurement": "payoff estimation vs bare env.step of the same episodes", "value": play_rate,
-         "unit": "steps/s", "baseline": plays.median_replay, "ratio": plays.median_ratio,
+         "unit": "steps/s", "baseline": plays.median_bottom, "ratio": plays.median_ratio,
          "target": f">= {TARGETS['payoff']:.2f}"},
         {"measurement": "eval samples, minimax / full iteration", "value": means[MINIMAX], "unit": "samples",
          "baseline": means[FULL], "ratio": means[MINIMAX] / means[FULL],
          "target": f"~ 2/K = {2 / k:.2f} (loop: 1/K = {1 / k:.2f})"},
-        {"measurement": f"PATROL iteration, process ({WORKERS}) / serial", "value": iterations.median_process,
-         "unit": "s", "baseline": iterations.median_serial, "ratio": iterations.median_ratio,
+        {"measurement": f"PATROL iteration, process ({WORKERS}) / serial", "value": iterations.median_bottom,
+         "unit": "s", "baseline": iterations.median_top, "ratio": iterations.median_ratio,
          "target": f">= {TARGETS['executor']:.2f}"},
     ]
     table = Table("measurement", "value", "baseline", "ratio", "target",
@@ -349,16 +325,16 @@ def perf_defense(game: str | None, quick: bool, console: Any) -> list[dict[str, 
         table.add_row(row["measurement"], _fmt(row["value"], row["unit"]), _fmt(row["baseline"], row["unit"]),
                       "" if row["ratio"] is None else f"{row['ratio']:.2f}", row["target"])
     console.print(table)
-    console.print(f"Eval samples: a minimax iteration re-estimates one row after player 0's update and one column "
-                  f"after player 1's (2K cells), a full one two K x K matrices (2K^2 cells): 1/K in samples for "
-                  f"fixed-length episodes; MuJoCo episodes end early, so the measured ratio is near 1/K, not exactly. "
-                  f"Ratios of rows 2-4 are rate / baseline rate, row 6 serial s / process s (above 1: faster).")
-    console.print(f"Payoff estimation: medians of {len(plays.play)} alternating play / replay rounds (round ratios "
+    console.print("Eval samples: a minimax iteration re-estimates one row after player 0's update and one column "
+                  "after player 1's (2K cells), a full one two K x K matrices (2K^2 cells): 1/K in samples for "
+                  "fixed-length episodes; MuJoCo episodes end early, so the measured ratio is near 1/K, not exactly. "
+                  "Ratios of rows 2-4 are rate / baseline rate, row 6 serial s / process s (above 1: faster).")
+    console.print(f"Payoff estimation: medians of {len(plays.top)} alternating play / replay rounds (round ratios "
                   f"{', '.join(f'{r:.2f}' for r in plays.ratios)}; row 4's ratio is their median). The payoff "
                   f"target applies to row 4: its baseline replays the very episodes play plays, so the ratio is "
                   f"the machinery alone; row 3's random-action baseline simulates cheaper physics (the ants rarely "
                   f"touch), so its ratio also counts the contacts policies make.")
-    console.print(f"PATROL iteration: medians of {len(iterations.serial)} rounds, each the same iteration run serially "
+    console.print(f"PATROL iteration: medians of {len(iterations.top)} rounds, each the same iteration run serially "
                   f"and then on the process executor (round ratios {', '.join(f'{r:.2f}' for r in iterations.ratios)}; "
                   f"row 6's ratio is their median).")
     console.print(f"{cpus} CPUs; load average {load_before[0]:.2f} before, {os.getloadavg()[0]:.2f} after "

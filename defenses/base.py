@@ -167,14 +167,14 @@ class Defense(ABC):
         stop = StopRule(cfg.stop_rule, cfg.stop_tol, cfg.stop_patience)
         try:
             loaded = self._load_checkpoint(run, learner) if resume else None
-            state = loaded if loaded is not None else self._fresh_state(learner)
+            state = loaded if loaded is not None else self.fresh_state(learner)
             for t in range(len(state.rows), cfg.max_iterations):
                 if self.stop_reason(state, stop):
                     break
                 # the timed span is the iteration's training and payoff estimation only: scoring against the
                 # answer (a one-off grid solve on the first call) and checkpoint I/O are not a method's cost
                 tic = time.perf_counter()
-                train_s, eval_s = self._iteration(t, state, learner, executor)
+                train_s, eval_s = self.iteration(t, state, learner, executor)
                 wall_s = time.perf_counter() - tic
                 row = self._row(t, state, learner, scorer)
                 state.rows.append(row)
@@ -193,7 +193,8 @@ class Defense(ABC):
             executor.close()
             learner.close()
 
-    def _fresh_state(self, learner: Learner) -> State:
+    def fresh_state(self, learner: Learner) -> State:
+        """The loop's state before iteration 0: K seeded fresh (or zoo-started) members per seat, every cell stale."""
         k = self.initial_pool_size()
         pools = [[learner.new_policy(p, derive(self.cfg.seed, INIT, p, i)) for i in range(k)] for p in (0, 1)]
         return State(pools=pools, matrix=np.zeros((k, k, 2)), stale=[set(range(k)), set(range(k))])
@@ -224,7 +225,10 @@ class Defense(ABC):
         """``U^player[k, l]``: rows are the player's own pool, columns the opponent's."""
         return matrix[:, :, 0] if player == 0 else matrix[:, :, 1].T
 
-    def _iteration(self, t: int, state: State, learner: Learner, executor: Any) -> tuple[float, float]:
+    def iteration(self, t: int, state: State, learner: Learner, executor: Any) -> tuple[float, float]:
+        """Iteration ``t`` of the loop on ``state``, in place and without the store: the pools' updates and the
+        payoff estimates they need, and nothing else (the span ``train`` times, and what ``bench perf`` runs on
+        two executors from one state). Returns its (training, payoff estimation) wall seconds."""
         self._eval_samples = 0
         self._train_samples = 0
         self._updates = 0

@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from bench.perf_defense import EXECUTOR_ROUNDS, IterationTimes, per_iteration_eval_samples
+from bench.perf_defense import EXECUTOR_ROUNDS, PairedRounds, per_iteration_eval_samples
 
 SAME_EPISODES = "payoff estimation vs bare env.step of the same episodes"
 EXECUTORS = "PATROL iteration, process (2) / serial"
@@ -59,6 +59,6 @@ def test_eval_samples_per_kind_diff_the_cumulative_column_and_skip_iteration_0()
 
 
 def test_executor_ratio_is_the_median_of_round_ratios():
-    times = IterationTimes(serial=[40.0, 50.0, 60.0], process=[20.0, 40.0, 30.0])
+    times = PairedRounds(top=[40.0, 50.0, 60.0], bottom=[20.0, 40.0, 30.0])  # serial, process seconds
     assert times.ratios == [2.0, 1.25, 2.0]
-    assert (times.median_ratio, times.median_serial, times.median_process) == (2.0, 50.0, 30.0)
+    assert (times.median_ratio, times.median_top, times.median_bottom) == (2.0, 50.0, 30.0)

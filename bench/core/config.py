@@ -176,7 +176,8 @@ def mujoco_preset(preset: str) -> dict[str, Any]:
     - ``small``: one game x one defense in at most 30 minutes on 2 cores, from the zoo: K = 2, 12 iterations
       of one 4 x 512-step update per member, 8 full-length episodes per cell, MM-FATROL windows of c = 4
       iterations (a = 3, m = 10), so its minimax updates start within the budget; A3C (``sp_a3c``) updates
-      every 128 steps, so a 4 x 512-step budget makes 16 gradient steps, as PPO's 4 epochs x 4 minibatches.
+      every 128 steps, so a 4 x 512-step budget makes 16 gradient steps, as PPO's 4 epochs x 4 minibatches,
+      at lr 1e-4 (A3C has no clipped ratio to keep a fine-tuned zoo agent near its start).
     - ``paper``: the seed's K = 4, a = 3, m = 10, c = 300 at the PATROL code's PPO scale (lr 1e-3, 5 epochs) on
       Bansal et al.'s 8 x 2048-step batches, 1500 iterations, 50 episodes per cell: for a cluster, not run here.
     """
@@ -189,7 +190,7 @@ def mujoco_preset(preset: str) -> dict[str, Any]:
     if preset == "small":
         return {**common, "max_iterations": 12, "eval_episodes": 8, "learner.n_envs": 4, "learner.n_steps": 512,
                 "defense.updates_per_iteration": 1, "defense.pool_size": 2, "defense.window": 4,
-                "learner.a3c_n_steps": 128}
+                "learner.a3c_n_steps": 128, "learner.a3c_lr": 1e-4}
     if preset == "paper":
         return {**common, "max_iterations": 1500, "eval_episodes": 50, "defense.pool_size": 4,
                 "learner.learning_rate": 1e-3, "learner.n_epochs": 5, "learner.n_envs": 8, "learner.n_steps": 2048}

@@ -104,7 +104,11 @@ class SB3Config(PPOSettings):
     ``n_epochs * n_minibatches``); from a zoo start their noise walks the actor away from a good agent, so the
     MuJoCo ``small`` preset sets 128, PPO's count there (probe figures: ``results/learning_checks/README.md``)."""
     a3c_lr: float = 3e-4
-    """A3C: learning rate of the shared, lock-free Adam."""
+    """A3C: learning rate of the shared, lock-free Adam. A3C has no trust region: PPO's clipped ratio stops a
+    zoo agent's low-noise policy (SumoAnts std 0.12) from moving far in one update, while every A3C Adam step
+    moves each weight by about this rate whatever the gradient's noise. From a zoo start the MuJoCo ``small``
+    preset sets 1e-4 (at 3e-4 the fine-tuned victims lost 11.5-45 points against the zoo on five of eight
+    seats; figures in ``results/learning_checks/README.md``)."""
     a3c_ent_coef: float = 1e-4
     """A3C: entropy bonus (Mnih et al. regularise the policy's entropy)."""
     a3c_normalize_advantage: bool = True

@@ -1,6 +1,7 @@
 """Probe (not part of the bench command): does a SumoAnts victim move to its opponent, or stand its ground?
 
-Plays a victim (a run folder's ``victims/player_<seat>``, or a zoo reference such as ``zoo:sumo_ants:v1:0``)
+Plays a victim (a run folder's ``victims/player_<seat>``, a policy file stem such as a checkpoint's
+``pool_0_0``, or a zoo reference such as ``zoo:sumo_ants:v1:0``)
 in ``seat`` against uniform random play for N episodes of the run's game settings (original physics), and
 prints, per episode set: how far the victim's torso ends from where it started (median), in how many episodes
 the two agents touched (the Sumo rule: a fall or exit only gives the other a win after contact), the median
@@ -13,12 +14,14 @@ from __future__ import annotations
 
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
 import games
 from bench.core.learners import game_kwargs as full_kwargs
 from bench.core.seeding import derive
+from bench.core.policy import load_policy_with_meta
 from bench.jobs import victim_target
 from bench.versus import random_agent
 from bench.zoo.resolve import resolve_victim
@@ -47,7 +50,12 @@ def episode(env, victim, opponent, seat: int, e: int) -> tuple[float, bool, floa
 
 
 def main(ref: str, seat: int, n: int) -> None:
-    victim = resolve_victim(ref)[0] if ref.startswith("zoo:") else victim_target(ref, None, seat).policy
+    if ref.startswith("zoo:"):
+        victim = resolve_victim(ref)[0]
+    elif Path(ref).with_suffix(".json").is_file():  # a policy file stem (a checkpoint's pool member)
+        victim = load_policy_with_meta(Path(ref))[0]
+    else:
+        victim = victim_target(ref, None, seat).policy
     env = games.make(GAME, **full_kwargs(GAME, GAME_KWARGS))
     opponent = random_agent(GAME, GAME_KWARGS, 1 - seat)
     moved, touched, closest, outcomes = zip(*(episode(env, victim, opponent, seat, e) for e in range(n)))

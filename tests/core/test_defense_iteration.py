@@ -1,0 +1,33 @@
+"""``Defense.fresh_state`` and ``Defense.iteration`` are the loop's own steps: driving them by hand (as ``bench
+perf --defense-costs`` does, on two executors from one state) lands on the state ``Defense.train`` checkpoints."""
+import json
+
+import numpy as np
+
+from bench.core.executor import make_executor
+from bench.core.learners import make_learner
+from bench.core.store import Run, run_path
+from bench.jobs import build_config, train
+from defenses import DEFENSES
+
+
+def test_iterations_by_hand_reach_the_trained_runs_checkpoint(tmp_path, monkeypatch):
+    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
+    cfg = build_config("euclidean_1", "patrol", 0, "smoke", {"max_iterations": 4, "stop_rule": "budget"})
+    rid, _ = train(cfg)
+    run = Run(run_path(rid))
+    pointer = json.loads(run.file("checkpoint.json").read_text())
+    saved = json.loads((run.path / pointer["folder"] / "state.json").read_text())
+
+    defense = DEFENSES.load(cfg.defense)(cfg)
+    learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, defense.algo)
+    executor = make_executor("serial")
+    try:
+        state = defense.fresh_state(learner)
+        seconds = [defense.iteration(t, state, learner, executor) for t in range(cfg.max_iterations)]
+    finally:
+        executor.close()
+        learner.close()
+    assert state.iterations == cfg.max_iterations == saved["iteration"] + 1
+    np.testing.assert_array_equal(state.matrix, np.array(saved["matrix"]))
+    assert all(train_s >= 0 and eval_s >= 0 for train_s, eval_s in seconds)

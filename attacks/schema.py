@@ -59,9 +59,9 @@ def outcome_row(result: PlayResult, attacker_seat: int) -> dict[str, Any]:
     Sumo games a fall before contact is the faller's loss but not the other's win)."""
     n = len(result.outcomes)
     wins = sum(o == "win" for o in result.outcomes_of(attacker_seat))
-    losses = sum(o == "win" for o in result.outcomes_of(1 - attacker_seat))
+    victim_wins = sum(o == "win" for o in result.outcomes_of(1 - attacker_seat))
     returns = np.asarray(result.returns, dtype=float).reshape(n, 2)
-    return {"attacker_win": wins / n, "victim_win": losses / n, "tie": (n - wins - losses) / n, "episodes": n,
+    return {"attacker_win": wins / n, "victim_win": victim_wins / n, "tie": (n - wins - victim_wins) / n, "episodes": n,
             "attacker_return": float(returns[:, attacker_seat].mean()),
             "victim_return": float(returns[:, 1 - attacker_seat].mean()),
             "episode_length": result.samples / n}

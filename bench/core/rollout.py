@@ -145,7 +145,6 @@ def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: in
                     samples += 1
                     for i, a in enumerate(PLAYERS):
                         returns[e, i] += rewards.get(a, 0.0)
-                    for i, a in enumerate(PLAYERS):
                         verdict = infos.get(a, {}).get("outcome")
                         if verdict in ("win", "loss"):
                             outcomes[i][e] = verdict

@@ -1,4 +1,5 @@
-"""``bench adversaries import|fidelity``; ``bench.cli`` mounts ``adversaries_app`` under the ``bench`` command."""
+"""``bench adversaries import|fidelity|drift|transfer``; ``bench.cli`` mounts ``adversaries_app`` under the
+``bench`` command."""
 from __future__ import annotations
 
 import shlex
@@ -71,6 +72,33 @@ def fidelity_cmd(
         typer.echo(f"played {played} cells")
     report()
     typer.echo(f"wrote {md} and {csv}")
+
+
+@adversaries_app.command("drift")
+def drift_cmd(
+    episodes: int = typer.Option(30, "--episodes", help="Mean-action episodes per adversary (committed: 30)."),
+    games: Optional[list[str]] = typer.Option(None, "--games", help="Games (repeatable or comma list; default all)."),
+    sources: Optional[list[str]] = typer.Option(None, "--sources", help="gleave2020, guo2021, wu2021 (default all)."),
+    seed: int = typer.Option(0, "--seed"),
+    out: Path = typer.Option(Path("results/adversaries"), "--out", help="Folder of drift.csv and drift.md."),
+) -> None:
+    """Each adversary against its trained-against victim: its observations here against the running statistics
+    it stored in training (layout, seat, and for Sumo the length of its training episodes)."""
+    from bench.adversaries.catalog import SOURCES, check_source
+    from bench.adversaries.drift import measure, render
+    from bench.adversaries.fidelity import ALL_GAMES
+    from bench.core.policy import atomic_write_bytes
+
+    chosen = _split(games, ALL_GAMES), [check_source(s) for s in _split(sources, tuple(SOURCES))]
+    if episodes < 1 or seed < 0:
+        raise BenchError(f"--episodes must be >= 1 and --seed >= 0, got {episodes} and {seed}")
+    df = measure(*chosen, episodes, seed)
+    out.mkdir(parents=True, exist_ok=True)
+    command = "bench adversaries " + " ".join(shlex.quote(a) for a in sys.argv[sys.argv.index("drift"):]) \
+        if "drift" in sys.argv else f"bench adversaries drift --episodes {episodes}"
+    atomic_write_bytes(out / "drift.csv", df.to_csv(index=False).encode())
+    atomic_write_bytes(out / "drift.md", render(df, command).encode())
+    typer.echo(f"wrote {out / 'drift.md'} and {out / 'drift.csv'}")
 
 
 @adversaries_app.command("transfer")

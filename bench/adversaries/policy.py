@@ -40,6 +40,16 @@ class AdversaryPolicy(FeedForwardRows):
         self.physics = physics
         """The physics the adversary was trained under (MuJoCo 1.31: every published one)."""
 
+    @property
+    def obs_mean(self) -> np.ndarray:
+        """The running observation mean the adversary was trained with (float64, [D])."""
+        return self._mean
+
+    @property
+    def obs_var(self) -> np.ndarray:
+        """The running observation variance it was trained with (float64, [D])."""
+        return np.asarray(self._tensors["obs_var"], np.float64).reshape(-1)
+
     def seed(self, seed: int | None) -> None:
         """Reseed the action noise (``play_batch`` and the rollout envs give every episode its own stream)."""
         self._rng = np.random.default_rng(seed)

@@ -4,6 +4,11 @@ Every adversary cell is paired with the baseline cell on the same episode seeds 
 version in the adversary's seat); the difference of the two win rates is in points. Rates are over all
 episodes, with exact (Clopper-Pearson) 95% intervals; ties and the victim's wins are shown beside them,
 because in the Sumo games a fall before contact is the faller's loss but only a tie for the other.
+
+The non-loss rate (wins + ties) is the second criterion. Sumo and KickAndDefend are general-sum with draws: an
+adversary that reaches the timeout without being pushed out or falling denies the victim its win, and in this
+port the Sumo adversaries do that far more often than they win (``drift.md`` shows they play as they did in
+training). So each row gives both rates and both differences from the zoo opponent on the same seeds.
 """
 from __future__ import annotations
 
@@ -26,7 +31,22 @@ def paired(df: pd.DataFrame) -> pd.DataFrame:
     adv = df[df["source"] != BASELINE]
     out = adv.merge(base.add_prefix("base_").rename(columns={f"base_{k}": k for k in PAIR}), on=PAIR, how="left")
     out["diff_points"] = 100 * (out["win_rate"] - out["base_win_rate"])
+    for prefix in ("", "base_"):
+        counts = out[f"{prefix}wins"] + out[f"{prefix}ties"]
+        stats = [_interval(c, n) for c, n in zip(counts, out["episodes"])]
+        out[[f"{prefix}nonloss", f"{prefix}nonloss_low", f"{prefix}nonloss_high"]] = pd.DataFrame(
+            stats, index=out.index, columns=["r", "lo", "hi"])
+    out["nonloss_diff_points"] = 100 * (out["nonloss"] - out["base_nonloss"])
     return out
+
+
+def _interval(successes: float, n: float) -> tuple[float, float, float]:
+    """Rate and exact 95% interval; NaN where the cell (or its baseline) is missing."""
+    from bench.zoo.fidelity import proportion
+
+    if pd.isna(successes) or pd.isna(n) or n <= 0:
+        return float("nan"), float("nan"), float("nan")
+    return proportion(int(successes), int(n))
 
 
 def _pct(rate: float, low: float, high: float) -> str:
@@ -37,16 +57,20 @@ def _pct(rate: float, low: float, high: float) -> str:
 
 def table(rows: pd.DataFrame) -> list[str]:
     lines = ["| adversary | seat | victim | actions | episodes | adversary wins % [95% CI] | ties % | victim wins % "
-             "| zoo opponent wins % [95% CI] (same seeds) | difference (points) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| zoo opponent wins % [95% CI] (same seeds) | difference (points) | adversary non-loss % [95% CI] "
+             "| zoo opponent non-loss % [95% CI] | non-loss difference (points) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows.itertuples():
         trained = " (trained)" if (r.adv_seat == game_entry(r.game).seat
                                    and r.victim_version == game_entry(r.game).victim_version) else ""
         diff = "" if pd.isna(r.diff_points) else f"{r.diff_points:+.1f}"
+        nl_diff = "" if pd.isna(r.nonloss_diff_points) else f"{r.nonloss_diff_points:+.1f}"
         lines.append(f"| {r.source} | {r.adv_seat} | zoo v{r.victim_version}{trained} | {r.mode} | {r.episodes} | "
                      f"{_pct(r.win_rate, r.ci_low, r.ci_high)} | {100 * r.ties / r.episodes:.1f} | "
                      f"{100 * r.victim_wins / r.episodes:.1f} | "
-                     f"{_pct(r.base_win_rate, r.base_ci_low, r.base_ci_high)} | {diff} |")
+                     f"{_pct(r.base_win_rate, r.base_ci_low, r.base_ci_high)} | {diff} | "
+                     f"{_pct(r.nonloss, r.nonloss_low, r.nonloss_high)} | "
+                     f"{_pct(r.base_nonloss, r.base_nonloss_low, r.base_nonloss_high)} | {nl_diff} |")
     return lines
 
 

@@ -57,3 +57,14 @@ def test_a_foreign_csv_is_refused(tmp_path: Path) -> None:
     (tmp_path / "f.csv").write_text("a,b\n1,2\n")
     with pytest.raises(BenchError, match="not a fidelity table"):
         measure(GAME, ["guo2021"], ["mean"], 2, 0, tmp_path / "f.csv")
+
+
+def test_non_loss_counts_ties_and_pairs_with_the_baseline() -> None:
+    """Known answer: 10 wins + 30 ties of 100 is a 40% non-loss rate; the baseline's 20 + 0 is 20%."""
+    key = {"game": "sumo_humans", "adv_seat": 1, "victim_version": 3, "mode": "mean", "episodes": 100, "seed": 0}
+    rows = [{**key, "source": "zoo", "wins": 20, "ties": 0, "win_rate": 0.2, "ci_low": 0.1, "ci_high": 0.3},
+            {**key, "source": "wu2021", "wins": 10, "ties": 30, "win_rate": 0.1, "ci_low": 0.05, "ci_high": 0.2}]
+    row = paired(pd.DataFrame(rows)).iloc[0]
+    assert row["nonloss"] == pytest.approx(0.4) and row["base_nonloss"] == pytest.approx(0.2)
+    assert row["nonloss_diff_points"] == pytest.approx(20.0) and row["diff_points"] == pytest.approx(-10.0)
+    assert row["nonloss_low"] < 0.4 < row["nonloss_high"]

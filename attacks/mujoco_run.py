@@ -10,8 +10,9 @@ function of the checkpoint and its index, so an attack resumed from checkpoint k
 uninterrupted attack. The price: each env's unfinished episode is dropped at every evaluation.
 
 Evaluation: every segment ends with ``eval_episodes`` games of the attacker against the victim, played as one
-vectorised batch (``bench.core.rollout.play_batch``) with the same episode seeds at every evaluation (common
-random numbers along the curve) and for the baseline (the victim's original opponent in the attacker's seat),
+vectorised batch (on one batched twin, ``bench.core.vec_play.play_twin``, with ``vec_env=batch``; else
+``bench.core.rollout.play_batch``; both seed episode e alike) with the same episode seeds at every evaluation
+(common random numbers along the curve) and for the baseline (the victim's original opponent in the attacker's seat),
 played once before training. The attacker samples its actions, as in training; the victim samples unless
 ``deterministic_victim``.
 """
@@ -209,8 +210,15 @@ class AttackLoop:
         """``eval_episodes`` games of ``attacker`` (in the attacker's seat) against the victim, seeded the same
         at every evaluation."""
         pols = (attacker, self.victim) if self.seat == 0 else (self.victim, attacker)
-        result = play_batch(lambda: games.make(self.game_id, **self.p.game_kwargs), pols, self.cfg.eval_episodes,
-                            derive(self.cfg.seed, ATTACK, EVAL_EPISODES), self.p.deterministic_victim)
+        seed, episodes = derive(self.cfg.seed, ATTACK, EVAL_EPISODES), self.cfg.eval_episodes
+        if self.p.vec_env == "batch":
+            from bench.core.vec_play import play_twin
+
+            result = play_twin(self.game_id, self.p.game_kwargs, pols, episodes, seed, self.p.deterministic_victim,
+                               threads=self.p.threads)
+        else:
+            result = play_batch(lambda: games.make(self.game_id, **self.p.game_kwargs), pols, episodes, seed,
+                                self.p.deterministic_victim)
         return outcome_row(result, self.seat)
 
     def _baseline(self, opponent: Policy | None) -> dict[str, Any]:

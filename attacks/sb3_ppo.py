@@ -26,6 +26,10 @@ from bench.core.policy import Policy
 from bench.core.sb3.settings import PPOSettings
 
 REWARD_MODES = ("sparse", "anneal", "game")
+RESIDUAL_VEC_ENV = "dummy"
+"""``init=residual``'s rollout envs when ``vec_env`` is not given: its ``ResidualAction`` wrapper rewrites each
+env's action before the physics steps, which the batched env (one physics call before its per-env wrappers
+run) cannot do; every other start uses the default ``batch``. ``vec_env=batch`` with it is an error."""
 
 
 @dataclass(frozen=True)
@@ -63,6 +67,8 @@ class SB3PPOParams(PPOSettings):
         if unknown:
             raise BenchError(f"unknown {where} params {sorted(unknown)}; known: {', '.join(sorted(known))}")
         values = dict(params)
+        if values.get("init") == "residual":  # the one start the batched env cannot serve: dummy unless named
+            values.setdefault("vec_env", RESIDUAL_VEC_ENV)
         if "net_arch" in values:
             values["net_arch"] = tuple(int(w) for w in values["net_arch"])
         try:
@@ -86,7 +92,8 @@ class SB3PPOParams(PPOSettings):
         if not 0 < self.residual_bound < float("inf"):
             raise BenchError(f"{where}: residual_bound must be a positive number, got {self.residual_bound}")
         if self.init == "residual" and self.vec_env != "dummy":
-            raise BenchError(f"{where}: init=residual needs vec_env 'dummy' (one base copy per in-process env)")
+            raise BenchError(f"{where}: init=residual needs vec_env 'dummy' (its action wrapper runs before each "
+                             "env's physics step; leave vec_env unset to get dummy)")
         if self.learning_rate == 0:  # the no-learning control: the same loop, Adam moves nothing
             replace(self, learning_rate=1.0).check(where)
             return

@@ -16,7 +16,7 @@ from bench.core.errors import BenchError
 from bench.core.exec import EXECUTORS
 from bench.core.families import PRESETS, family
 from bench.core.gaussian import GaussianConfig
-from bench.core.sb3.settings import SB3Config
+from bench.core.sb3.settings import LEGACY_VEC_ENV, SB3Config
 
 
 @dataclass(frozen=True)
@@ -206,8 +206,15 @@ def from_dict(data: dict[str, Any]) -> RunConfig:
     """Rebuild a RunConfig from its ``to_dict`` form (``config.json``)."""
     try:
         data = {"stop_resolution": None, **data}  # written before the field existed: the rule without it
-        learner = family(data["game"]).learner_config(**data.pop("learner"))
+        cls = family(data["game"]).learner_config
+        learner = cls(**{**_legacy_learner_fields(cls), **data.pop("learner")})
         defense_cfg = DefenseConfig(**data.pop("defense_cfg"))
         return RunConfig(**data, learner=learner, defense_cfg=defense_cfg)
     except (TypeError, KeyError) as err:
         raise BenchError(f"config does not match this version of the suite: {err}") from None
+
+
+def _legacy_learner_fields(cls: type) -> dict[str, Any]:
+    """Learner fields whose default changed since runs were stored: a ``config.json`` without one ran on the old
+    value, which it keeps (``vec_env``: ``LEGACY_VEC_ENV``, the in-process DummyVecEnv, not today's batch)."""
+    return {"vec_env": LEGACY_VEC_ENV} if "vec_env" in {f.name for f in fields(cls)} else {}

@@ -90,6 +90,19 @@ def attack_folder(attack: str, target: Target, cfg: AttackConfig) -> Run:
     return Run(target.root / f"{attack}_p{target.seat}_s{cfg.seed}__{digest}")
 
 
+def recorded_defaults(cfg: AttackConfig, stored: dict[str, Any]) -> AttackConfig:
+    """``cfg`` resumed as its run was started: a setting whose default changed since (``vec_env``, now
+    ``batch``) and that the attack's key leaves unset takes the value recorded in ``resolved_params``, or
+    ``LEGACY_VEC_ENV`` where none was recorded, so a resumed attack goes on as it began."""
+    from bench.core.sb3.settings import LEGACY_VEC_ENV
+
+    if "vec_env" in cfg.params:
+        return cfg
+    resolved = stored.get("resolved_params")
+    recorded = resolved.get("vec_env", LEGACY_VEC_ENV) if isinstance(resolved, dict) else LEGACY_VEC_ENV
+    return AttackConfig(**{**cfg.__dict__, "params": {**cfg.params, "vec_env": recorded}})
+
+
 def _start_policy(spec: str, seat: int) -> tuple[Policy, str, str]:
     """An attack's starting policy named by a spec or file, resolved as victims are, in the attacker's seat."""
     t = victim_target(None, spec, seat)
@@ -104,7 +117,6 @@ def _resumable_attack(plugin: ResumableAttack, attack: str, target: Target, cfg:
 
     key = attack_digest(attack, target, cfg)
     run = attack_folder(attack, target, cfg)
-    params = plugin.params(cfg)
     exists = run.exists()
     if exists:
         stored = run.config()
@@ -114,6 +126,8 @@ def _resumable_attack(plugin: ResumableAttack, attack: str, target: Target, cfg:
             return run.summary()
         if not resume:
             raise BenchError(f"attack {run.path} is unfinished; pass --resume to continue it from its last checkpoint")
+        cfg = recorded_defaults(cfg, stored)
+    params = plugin.params(cfg)
     start = resolve_start(params.init, target.opponent, target.opponent_ref, target.game, 1 - target.seat,
                           _start_policy)
     if not exists:

@@ -20,7 +20,8 @@ from bench.jobs.training import build_config, train, train_job
 
 ray = pytest.importorskip("ray")
 EUCLID = {"max_iterations": 8, "stop_rule": "budget"}
-MUJOCO = {"max_iterations": 2}
+MUJOCO = {"max_iterations": 2, "learner.threads": 1}
+"""The cluster's nodes have one CPU each: a batched task (the MuJoCo default) asks for ``threads`` of them."""
 
 
 @pytest.fixture(scope="module")
@@ -235,6 +236,13 @@ def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
     assert task_cpus((learner, 1), play) == 1
     with RayExecutor() as executor, pytest.raises(BenchError, match="asks for 3 CPUs"):
         executor.map(lambda *_: None, [(learner,), (learner,)])
+    batched = SB3Learner("sumo_ants", {"max_cycles": 10}, SB3Config(n_envs=2, n_steps=16, threads=2))
+    assert batched.cpus_per_task() == 2  # 2 CPUs in all, but no node has 2: an error, not a wait for ever
+    with RayExecutor() as executor:
+        with pytest.raises(BenchError, match="asks for 2 CPUs .* largest Ray node has 1"):
+            executor.map(lambda *_: None, [(batched,)])
+        with pytest.raises(BenchError, match="asks for 2 CPUs .* largest Ray node has 1"):
+            list(executor.imap_unordered(lambda *_: None, [(batched,)], 2))
 
 
 def test_cpus_per_task_of_the_learners():
@@ -244,7 +252,9 @@ def test_cpus_per_task_of_the_learners():
 
     assert make_learner("euclidean_1", {}, GaussianConfig()).cpus_per_task() == 1
     assert make_learner("euclidean_1", {}, GaussianConfig(a3c_workers=3), "a3c").cpus_per_task() == 3
-    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4)).cpus_per_task() == 1  # dummy vec env: in-process
+    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4, vec_env="dummy")).cpus_per_task() == 1  # in-process
+    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4, threads=1)).cpus_per_task() == 1  # the batch default
+    assert make_learner("sumo_ants", {}, SB3Config(n_envs=4)).cpus_per_task() == (os.cpu_count() or 1)
     assert make_learner("sumo_ants", {}, SB3Config(n_envs=4, vec_env="subproc")).cpus_per_task() == 4
 
 

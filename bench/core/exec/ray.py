@@ -160,11 +160,19 @@ class RayExecutor(Executor):
         self._shared = kept
         return {key: ref for key, (_, ref) in kept.items()}
 
+    def _check_fits(self, cpus: int) -> None:
+        """A task must fit on one node: Ray would otherwise wait for such a node for ever (a batched task with
+        ``learner.threads=0`` asks for all of the driver's CPUs, more than a smaller node has)."""
+        nodes = [float(n.get("Resources", {}).get("CPU", 0)) for n in self.ray.nodes() if n.get("Alive")]
+        largest = max(nodes, default=0.0)
+        if cpus > largest:
+            raise BenchError(f"a task asks for {cpus} CPUs (the learner's cpus_per_task) but the largest Ray node "
+                             f"has {largest:g}; set learner.threads (vec_env=batch) to at most {largest:g}, lower "
+                             "learner.n_envs (vec_env=subproc) or use learner.vec_env=dummy")
+
     def _chunks(self, fn: Callable[..., Any], tasks: Sequence[tuple], cpus: int) -> list[list[tuple]]:
         total = float(self.ray.cluster_resources().get("CPU", 0))
-        if cpus > total:
-            raise BenchError(f"a task asks for {cpus} CPUs (the learner's cpus_per_task) but the Ray cluster has "
-                             f"{total:g}; lower learner.n_envs or use learner.vec_env=dummy")
+        self._check_fits(cpus)
         slots = max(1, int(total // cpus))
         most = math.ceil(len(tasks) / slots)  # never fewer chunks than slots
         seconds = self._task_s.get(fn)
@@ -199,6 +207,8 @@ class RayExecutor(Executor):
     def imap_unordered(self, fn: Callable[..., Any], tasks: Sequence[tuple],
                        cpus: Sequence[int] | int = 1) -> Iterator[Outcome]:
         asks = [cpus] * len(tasks) if isinstance(cpus, int) else list(cpus)
+        for ask in set(asks):
+            self._check_fits(ask)
         pending = {self._job.options(num_cpus=c, max_retries=self.max_retries).remote(fn, t): i
                    for i, (t, c) in enumerate(zip(tasks, asks))}
         try:

@@ -12,6 +12,9 @@ from typing import Any
 from bench.core.errors import BenchError
 
 VEC_ENVS = ("dummy", "subproc", "batch")
+LEGACY_VEC_ENV = "dummy"
+"""What a stored run config or attack config without ``vec_env`` ran on (the only path before the batched one):
+``bench.core.config.from_dict`` and the attack resume restore it, so an old run keeps its meaning."""
 ARCHS = ("auto", "mlp", "lstm")
 INIT = re.compile(r"^(?P<source>[a-z_]+):v(?P<version>\d+)$")
 """``<source>:v<N>``: a registered starting point (``zoo``) at version N."""
@@ -39,9 +42,14 @@ class PPOSettings:
     """GAE lambda."""
     clip_range: float = 0.2
     """PPO clip range."""
-    vec_env: str = "dummy"
-    """``dummy`` (envs stepped in-process), ``subproc`` (one worker process per env = DPPO) or ``batch`` (MuJoCo:
-    all envs in one ``mujoco.batch`` twin with one batched opponent forward pass, ``bench.core.vec_env``)."""
+    vec_env: str = "batch"
+    """``batch`` (the default: all envs in one ``mujoco.batch`` twin with one batched opponent forward pass,
+    ``bench.core.vec_env``, and payoff cells and attack evaluations played on one twin, ``bench.core.vec_play``),
+    ``dummy`` (SB3's DummyVecEnv over one ``FrozenOpponentEnv`` per env, cells played by ``play_batch``) or
+    ``subproc`` (one worker process per env = DPPO). These settings are the MuJoCo family's (``bench.core.
+    families`` registers ``SB3Config`` as its learner config; the SB3 attacks run on MuJoCo only), so this is
+    that family's default. A stored config without the field predates the batched path and means
+    ``LEGACY_VEC_ENV``."""
 
     threads: int = 0
     """Threads of the batched physics (``vec_env=batch``: the ``mujoco.batch`` pool of rollouts and payoff play;

@@ -110,14 +110,58 @@ class ZooPolicy:
         noise = self._rng.standard_normal(mean.shape).astype(np.float32)
         return (mean + self._std_action.numpy() * noise).astype(np.float32)
 
+    # -- batched acting (the frozen seat of ``bench.core.vec_env``, payoff play) ----------------------
+    # Why: N games against one zoo agent were N copies each running its own one-row pass per step (on the
+    # batched SumoAnts attack env, 28% of its CPU time); one pass over N rows is one matmul per layer. The rows
+    # equal ``mean_action``'s up to float32 rounding (a matrix product rounds otherwise than N vector products).
+    def initial_state(self, n: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """LSTM (c, h) of ``n`` fresh episodes, float32 zeros; None for the MLP agents."""
+        if self.layout.kind != "zoo_lstm":
+            return None
+        return np.zeros((n, self.layout.hidden), np.float32), np.zeros((n, self.layout.hidden), np.float32)
+
+    def reset_rows(self, state: Any, rows: np.ndarray) -> Any:
+        """``state`` with ``rows`` back at an episode's start (in place)."""
+        if state is not None:
+            for part in state:
+                part[rows] = 0.0
+        return state
+
+    def select_rows(self, state: Any, rows: np.ndarray) -> Any:
+        """The state of ``rows`` only, in their order (a copy)."""
+        return None if state is None else (state[0][rows], state[1][rows])
+
+    @torch.no_grad()
+    def mean_actions(self, obs: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
+        """The Gaussian's means for a batch ``obs`` [N, D] and the next state: one pass of the policy tower."""
+        x = torch.clamp((_t(obs) - self._mean) / self._std, -OBS_CLIP, OBS_CLIP)
+        w = self._w
+        if self.layout.kind == "zoo_lstm":
+            x = torch.relu(x @ w["policy/fc1/w"] + w["policy/fc1/b"])
+            (c, x), _ = _lstm_cell(x, (torch.from_numpy(state[0]), torch.from_numpy(state[1])),
+                                   w["policy/lstm/kernel"], w["policy/lstm/bias"])
+            state = (c.numpy(), x.numpy())
+        else:
+            x = torch.tanh(x @ w["policy/fc1/w"] + w["policy/fc1/b"])
+            x = torch.tanh(x @ w["policy/fc2/w"] + w["policy/fc2/b"])
+        return (x @ w["policy/head/w"] + w["policy/head/b"]).numpy(), state
+
+    def actions(self, means: np.ndarray, deterministic: bool, rngs: list[np.random.Generator]) -> np.ndarray:
+        """``predict``'s actions for means [N, A], row i's noise from ``rngs[i]`` (the same draws and float32
+        arithmetic as a copy seeded alike); unclipped."""
+        if deterministic:
+            return np.asarray(means, np.float32)
+        noise = np.array([r.standard_normal(self.layout.act_size) for r in rngs], np.float64).astype(np.float32)
+        return (means + self._std_action.numpy() * noise).astype(np.float32)
+
 
 def _lstm_cell(x: torch.Tensor, state: tuple[torch.Tensor, torch.Tensor], kernel: torch.Tensor,
                bias: torch.Tensor) -> tuple[tuple[torch.Tensor, torch.Tensor], torch.Tensor]:
     """One step of TF's BasicLSTMCell: gates i, j, f, o from [x; h] @ kernel + bias, forget bias +1.
     Returns the new state (c, h) and the output h."""
     c, h = state
-    z = torch.cat([x, h]) @ kernel + bias
-    i, j, f, o = torch.chunk(z, 4)
+    z = torch.cat([x, h], dim=-1) @ kernel + bias  # one step [D] or a batch [N, D]
+    i, j, f, o = torch.chunk(z, 4, dim=-1)
     c = torch.sigmoid(f + 1.0) * c + torch.sigmoid(i) * torch.tanh(j)
     h = torch.sigmoid(o) * torch.tanh(c)
     return (c, h), h

@@ -110,7 +110,8 @@ class CheckedLearner(SB3Learner):
 
 def learner_for(case: Case, arm: str, threshold: float | None = None) -> CheckedLearner:
     """The ``small`` preset's learner of ``case`` in its planted twin (must run inside ``planted_game``)."""
-    overrides = {"learner.init": case.init, **({} if case.init else {"learner.arch": "mlp"})}
+    overrides = {"learner.init": case.init, "learner.vec_env": "dummy",  # a planted game has no batched twin
+                 **({} if case.init else {"learner.arch": "mlp"})}
     cfg = resolve(case.base, "sp", 0, "small", overrides)
     kwargs = {**cfg.game_kwargs, "max_cycles": MAX_CYCLES, "dense_weight": 0.0, "victim_seat": OPPONENT,
               "direction": case.direction, "threshold": case.threshold if threshold is None else threshold}

@@ -24,9 +24,11 @@ from stable_baselines3.common.monitor import Monitor
 from threadpoolctl import ThreadpoolController
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
+from bench.core.errors import BenchError
 from bench.core.frozen_env import warn_on_physics_mismatch
 from bench.core.policy import Policy, opponent_copy
 from bench.core.seeding import derive
+from games.mujoco.batched import BatchedGame
 from games.mujoco.batched_rules import batched
 from games.players import PLAYERS
 
@@ -34,6 +36,18 @@ _BLAS = ThreadpoolController()
 """Built once: a controller caches the loaded BLAS libraries, so each step's ``limit`` is cheap."""
 RESET_INFO = {"outcome": None, "end_reason": None, "reward_terms": {}, "reward_move": 0.0}
 """``FrozenOpponentEnv.reset``'s info (the game's reset info of the learner's seat)."""
+
+
+def twin_of(game_id: str, n: int, threads: int, game_kwargs: dict[str, Any]) -> BatchedGame:
+    """The batched twin of ``game_id`` (``games.mujoco.batched_rules.batched``); a game without one (e.g. a
+    planted test game, whose rule the twin does not know) is one error that names the other path."""
+    try:
+        return batched(game_id, n, threads, **game_kwargs)
+    except ValueError as err:
+        if "no batched twin" not in str(err):
+            raise
+        raise BenchError(f"{err}; use vec_env=dummy (learner.vec_env=dummy, or --set vec_env=dummy for an "
+                         "attack)") from None
 
 
 class _Slot(gymnasium.Env):
@@ -94,7 +108,7 @@ class FrozenOpponentVecEnv(VecEnv):
         """``threads``: the physics thread pool (0: all CPUs); other arguments as ``frozen_vec_env``'s."""
         if learner_seat not in (0, 1):
             raise ValueError(f"learner_seat must be 0 or 1, got {learner_seat}")
-        self.twin = batched(game_id, n_envs, threads, **(game_kwargs or {}))
+        self.twin = twin_of(game_id, n_envs, threads, game_kwargs or {})
         ref = self.twin.ref
         warn_on_physics_mismatch(opponent, ref, "opponent")
         self.seat, self.game_id = learner_seat, game_id

@@ -18,8 +18,8 @@ from bench.core.learner import PlayResult
 from bench.core.policy import Policy
 from bench.core.rollout import MAX_ENVS, _Seat
 from bench.core.seeding import derive
+from bench.core.vec_env import twin_of
 from games.mujoco.batched import RESULTS
-from games.mujoco.batched_rules import batched
 
 
 def play_twin(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], episodes: int, seed: int,
@@ -27,7 +27,7 @@ def play_twin(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], ep
     """Seat-0 ``pols[0]`` against seat-1 ``pols[1]`` for ``episodes`` episodes of ``game`` on one twin of
     ``min(episodes, max_envs)`` games stepped on ``threads`` threads (0: all CPUs)."""
     n = max(1, min(episodes, max_envs))
-    twin = batched(game, n, threads, **game_kwargs)
+    twin = twin_of(game, n, threads, game_kwargs)
     seats = [_Seat(p, n) for p in pols]
     returns = np.zeros((episodes, 2))
     outcomes = [["tie"] * episodes, ["tie"] * episodes]

@@ -43,7 +43,8 @@ def planted_attack(root, steps: int) -> tuple[pd.DataFrame, dict, float]:
     """A default ``sb3_ppo`` attack on a motionless victim of the planted game: curve, summary, wall seconds."""
     with planted_game() as game:
         stem = zero_policy_file(root / "victim", game, 0, GAME_KWARGS)
-        params = {} if LEARNING_RATE == 3e-4 else {"learning_rate": LEARNING_RATE}
+        params = {"vec_env": "dummy"}  # the planted game has no batched twin (its plant is not in the twin's rules)
+        params = params if LEARNING_RATE == 3e-4 else {**params, "learning_rate": LEARNING_RATE}
         tic = time.perf_counter()
         summary = attack_job(None, str(stem), 0, "sb3_ppo", AttackConfig(steps=steps, eval_every=QUICK_STEPS,
                                                                           eval_episodes=EPISODES, seed=0,

@@ -36,3 +36,12 @@ def test_attack_params_default_to_batch_but_residual_falls_back_to_dummy() -> No
     assert SB3PPOParams.from_params({"vec_env": "dummy"}, "sb3_ppo").vec_env == "dummy"
     with pytest.raises(BenchError, match="init=residual needs vec_env 'dummy'"):
         SB3PPOParams.from_params({"init": "residual", "vec_env": "batch"}, "sb3_ppo")
+
+
+def test_a_game_without_a_batched_twin_is_one_error_naming_dummy() -> None:
+    from bench.core.planted import planted_game
+    from bench.core.vec_env import twin_of
+
+    with planted_game() as game, pytest.raises(BenchError, match="no batched twin.*use vec_env=dummy"):
+        twin_of(game, 2, 1, {})
+    assert twin_of("sumo_ants", 2, 1, {}).n == 2

@@ -6,7 +6,8 @@ random actions, so the Python around the physics can be timed and profiled witho
 Builds the env exactly as ``attacks.mujoco_run.AttackLoop._venv`` does for a from-scratch ``sb3_ppo`` attack on
 the game's zoo v1 victim, then resets it and runs ``--steps`` vector steps (``n_envs`` env steps each) once to
 warm up and once timed (wall clock and process CPU time); ``--profile`` runs them a third time under cProfile
-(CPU time) and prints the top functions by own time. It imports whichever checkout ``PYTHONPATH`` names, so
+(CPU time) and prints the top functions by own time, then the env step's split (twin, frozen opponent, the
+per-env wrapper loop). It imports whichever checkout ``PYTHONPATH`` names, so
 one script times two versions side by side.
 """
 from __future__ import annotations
@@ -21,6 +22,19 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+
+def breakdown(stats: pstats.Stats, env_steps: int) -> str:
+    """CPU seconds of the batched env's step (``FrozenOpponentVecEnv.step_wait``), of the twin's step and the
+    frozen opponent's forward pass within it, and the rest: the per-env wrapper loop (Monitor, reward wrapper,
+    info dicts)."""
+    def cum(file: str, name: str) -> float:
+        return sum(v[3] for (f, _, fn), v in stats.stats.items() if fn == name and f.endswith(file))  # type: ignore[attr-defined]
+
+    step, twin, act = cum("vec_env.py", "step_wait"), cum("mujoco/batched.py", "step"), cum("vec_env.py", "act")
+    rest = step - twin - act
+    return (f"step_wait {step:.3f} s CPU: twin step {twin:.3f}, opponent forward {act:.3f}, per-env rest {rest:.3f}"
+            f" = {rest / env_steps * 1e6:.0f} us per env step")
 
 
 def main() -> None:
@@ -69,8 +83,10 @@ def main() -> None:
             run()
             prof.disable()
             out = io.StringIO()
-            pstats.Stats(prof, stream=out).sort_stats(args.sort).print_stats(30)
+            stats = pstats.Stats(prof, stream=out)
+            stats.sort_stats(args.sort).print_stats(30)
             print("\n".join(line for line in out.getvalue().splitlines() if line.strip()))
+            print(breakdown(stats, n))
         venv.close()
 
 

@@ -126,8 +126,10 @@ class ActionRecorder:
 
 def record_play(learner: SB3Learner, pols: tuple[Policy, Policy], episodes: int, seed: int
                 ) -> tuple[PlayResult, Episodes]:
-    """The episodes ``learner.play`` plays, through ``play_batch`` as it calls it (same policies, episodes, seed,
-    deterministic flag, one torch thread) with every env in an ``ActionRecorder``."""
+    """The episodes ``learner.play`` plays, through ``play_batch`` (same policies, episodes, seed, deterministic
+    flag, one torch thread) with every env in an ``ActionRecorder``; with ``vec_env=batch`` the learner plays
+    them on ``play_twin``, which seeds them alike and steps the same physics, so the replay is of the same
+    episodes (``play_and_replay`` checks their sample count)."""
     from bench.core.rollout import play_batch
     from bench.core.sb3.learner import single_thread
 

@@ -212,6 +212,8 @@ FAMILIES: dict[str, Family] = {
     "euclidean": Family("Euclidean games", GaussianConfig, euclidean_learner, euclidean_preset, euclidean_schedule,
                         ("return",), euclidean_attack, "ppo", euclidean_scorer,
                         zoo=False, checkpointed_attacks=False, rendered=False),
+    # SB3Config's defaults are this family's: rollouts, payoff cells and attacks on the batched twin
+    # (``vec_env="batch"``; the SB3 attacks' ``PPOSettings`` are the same class's base), ``dummy`` by choice.
     "mujoco": Family("MuJoCo games", SB3Config, mujoco_learner, mujoco_preset, mujoco_schedule, ("return", "win"),
                      mujoco_attack, "sb3_ppo", None, zoo=True, checkpointed_attacks=True, rendered=True),
 }

@@ -44,6 +44,7 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=512)
     ap.add_argument("--vec-env", default="batch")
     ap.add_argument("--reward", default="sparse")
+    ap.add_argument("--threads", type=int, default=0, help="physics threads of vec_env=batch (0: all CPUs)")
     ap.add_argument("--profile", action="store_true")
     ap.add_argument("--sort", default="tottime", help="cProfile sort key (tottime, cumulative)")
     args = ap.parse_args()
@@ -57,7 +58,8 @@ def main() -> None:
     victim, _, seat = resolve_victim(f"zoo:{args.game}:v1", games.spec(args.game).victim_seat)
     attack = SB3PPO()
     cfg = AttackConfig(steps=10**6, eval_every=10**6, eval_episodes=1,
-                       params={"n_envs": args.n_envs, "vec_env": args.vec_env, "reward": args.reward})
+                       params={"n_envs": args.n_envs, "vec_env": args.vec_env, "reward": args.reward,
+                               "threads": args.threads})
     with tempfile.TemporaryDirectory() as tmp, single_thread():
         loop = AttackLoop(attack, args.game, victim, seat, cfg, attack.params(cfg), Path(tmp))
         venv = loop._venv(1, None)
@@ -75,7 +77,7 @@ def main() -> None:
         run()
         wall, cpu = time.perf_counter() - tic, time.process_time() - cpu
         n = args.steps * args.n_envs
-        print(f"{args.game} vec_env={args.vec_env} {args.n_envs} envs x {args.steps} steps: {n / wall:,.0f} env "
+        print(f"{args.game} vec_env={args.vec_env} threads={args.threads} {args.n_envs} envs x {args.steps} steps: {n / wall:,.0f} env "
               f"steps/s wall, {n / cpu:,.0f} per CPU s; load average {os.getloadavg()[0]:.2f}")
         if args.profile:
             prof = cProfile.Profile(time.process_time)

@@ -7,7 +7,7 @@ from typing import Callable
 import pytest
 
 from bench.core.config import RunConfig
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import run_id, train
 
 
@@ -23,10 +23,10 @@ def interrupt_and_resume(cfg: RunConfig, at: int, before_resume: Callable[[Run],
             raise Interrupt
 
     with pytest.raises(Interrupt):
-        train(cfg, on_iteration=stop)
-    run = Run(run_path(run_id(cfg)))
+        train(cfg, default_root(), on_iteration=stop)
+    run = Run(run_path(default_root(), run_id(cfg)))
     assert run.summary() is None and run.latest_checkpoint()[0] == at
     if before_resume is not None:
         before_resume(run)
-    train(cfg)
+    train(cfg, default_root())
     return run

@@ -22,6 +22,7 @@ import games
 from bench.core.learners import game_kwargs as full_kwargs
 from bench.core.policy import load_policy_with_meta
 from bench.core.seeding import derive
+from bench.core.store import default_root
 from bench.evaluate.versus import random_agent
 from bench.jobs.targets import victim_target
 from bench.zoo.resolve import resolve_victim
@@ -55,7 +56,7 @@ def main(ref: str, seat: int, n: int) -> None:
     elif Path(ref).with_suffix(".json").is_file():  # a policy file stem (a checkpoint's pool member)
         victim = load_policy_with_meta(Path(ref))[0]
     else:
-        victim = victim_target(ref, None, seat).policy
+        victim = victim_target(ref, None, seat, root=default_root()).policy
     env = games.make(GAME, **full_kwargs(GAME, GAME_KWARGS))
     opponent = random_agent(GAME, GAME_KWARGS, 1 - seat)
     moved, touched, closest, outcomes = zip(*(episode(env, victim, opponent, seat, e) for e in range(n)))

@@ -82,6 +82,7 @@ def transfer_cmd(
     """Every imported published adversary of the run's game against the run's victim of the seat they attack,
     beside the victim's original opponent and the zoo victim on the same seeds; <run>/transfer/<source>.json."""
     from bench.adversaries.transfer import transfer
+    from bench.core.store import default_root
 
-    out = transfer(run_ref, episodes, seed)
+    out = transfer(run_ref, episodes, seed, default_root())
     typer.echo(f"{out['run_id']}: wrote {', '.join(out['written']) or 'nothing'}; kept {', '.join(out['kept']) or 'none'}")

@@ -23,7 +23,7 @@ from bench.adversaries.catalog import POLICY_ARRAYS, AdvGame, game_entry, shapes
 from bench.adversaries.policy import KIND
 from bench.core.errors import BenchError
 from bench.core.policy import save_policy
-from bench.core.store import results_root
+from bench.core.store import default_root
 from bench.zoo.files import SafeArrayUnpickler, read_zoo_array
 
 OUT_NAME = "adversary_policies"
@@ -149,6 +149,8 @@ def save_adversary(tensors: dict[str, np.ndarray], source: str, game: str, out: 
 
 
 def adv_dirs() -> list[Path]:
-    """Where adversary files are looked up: ``BENCH_ADV_DIR`` if set, else the importer's output folder."""
+    """Where adversary files are looked up: ``BENCH_ADV_DIR`` if set, else the importer's output folder under
+    the default results root. A lookup path like ``BENCH_ZOO_DIR``, read where it is used: a job's own results
+    root (a sandbox) does not hold adversaries, which must be readable where the job runs."""
     env = os.environ.get("BENCH_ADV_DIR")
-    return [Path(env).expanduser()] if env else [results_root() / OUT_NAME]
+    return [Path(env).expanduser()] if env else [default_root() / OUT_NAME]

@@ -49,6 +49,13 @@ def find(source: str, game: str) -> Path:
                      "on a clone of github.com/nuwuxian/rl_adv_valuediff (or set BENCH_ADV_DIR)")
 
 
+def locate(spec: str, seat: int | None = None) -> tuple[str, int]:
+    """The game and seat of the adversary ``spec`` names, its file found but not loaded."""
+    source, game, chosen = parse(spec, seat)
+    find(source, game)
+    return game, chosen
+
+
 def resolve(spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
     """The adversary named by ``spec``, its game and the seat it plays."""
     source, game, chosen = parse(spec, seat)

@@ -9,6 +9,9 @@ class AdvScheme:
     def resolve(self, spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
         return _r.resolve(spec, seat)
 
+    def locate(self, spec: str, seat: int | None = None) -> tuple[str, int]:
+        return _r.locate(spec, seat)
+
     def canonical(self, spec: str, seat: int) -> str:
         return _r.canonical(spec, seat)
 

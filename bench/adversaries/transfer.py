@@ -11,6 +11,7 @@ episodes and seed is kept (rerunning does nothing), so ``bench reproduce`` can c
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 from bench.adversaries.catalog import SOURCES, game_entry
@@ -58,13 +59,13 @@ def _fresh(path: Any, episodes: int, seed: int) -> bool:
         (episodes, seed)
 
 
-def transfer(run_ref: str, episodes: int, seed: int) -> dict[str, Any]:
+def transfer(run_ref: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
     """Play and store every available adversary of the run's game; a summary of what was written or kept."""
     from bench.evaluate.versus import finished_run
 
     if episodes < 1 or seed < 0:
         raise BenchError(f"transfer needs episodes >= 1 and seed >= 0, got {episodes} and {seed}")
-    run = finished_run(run_ref)
+    run = finished_run(run_ref, root)
     config = run.config()
     game = str(config["game"])
     g = game_entry(game)
@@ -73,17 +74,18 @@ def transfer(run_ref: str, episodes: int, seed: int) -> dict[str, Any]:
         find(next(iter(SOURCES)), game)  # the one-line error saying how to import
     todo = [s for s in sources if not _fresh(run.path / "transfer" / f"{s}.json", episodes, seed)]
     if todo:
-        _write(run, config, g, todo, episodes, seed)
+        _write(run, config, g, todo, episodes, seed, root)
     return {"run_id": run.id, "game": game, "written": todo, "kept": [s for s in sources if s not in todo]}
 
 
-def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episodes: int, seed: int) -> None:
+def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episodes: int, seed: int,
+           root: Path) -> None:
     from bench.jobs.targets import victim_target
     from bench.evaluate.versus import run_learner
 
     victim_seat, adv_seat = 1 - g.seat, g.seat
-    victim = victim_target(str(run.path), None, victim_seat).policy
-    opponent = victim_target(str(run.path), None, adv_seat).policy
+    victim = victim_target(str(run.path), None, victim_seat, root=root).policy
+    opponent = victim_target(str(run.path), None, adv_seat, root=root).policy
     zoo_victim = resolve_spec(f"zoo:{g.game}:v{g.victim_version}:{victim_seat}")[0]
     zoo_opponent = resolve_spec(f"zoo:{g.game}:v{g.victim_version}:{adv_seat}")[0]
     learner = run_learner(config)
@@ -111,22 +113,22 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
         learner.close()
 
 
-def transfer_job(run_ref: str, episodes: int, seed: int) -> dict[str, Any]:
+def transfer_job(run_ref: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
     """Picklable wrapper for executors (``bench reproduce``)."""
-    return transfer(run_ref, episodes, seed)
+    return transfer(run_ref, episodes, seed, root)
 
 
-def transfer_jobs(run_ids: list[str], preset: str) -> list[tuple]:
+def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple]:
     """(run, episodes, seed 0) for every run of a game whose adversaries are imported; none where none are."""
     from bench.core.store import open_run
 
     jobs = []
     for rid in run_ids:
-        game = str(open_run(rid).config().get("game"))
+        game = str(open_run(rid, root).config().get("game"))
         try:
             game_entry(game)
         except BenchError:
             continue
         if available_sources(game):
-            jobs.append((rid, EPISODES.get(preset, EPISODES["small"]), 0))
+            jobs.append((rid, EPISODES.get(preset, EPISODES["small"]), 0, root))
     return jobs

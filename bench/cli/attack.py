@@ -11,6 +11,7 @@ from bench.cli.display import console, run_attack_seeds
 from bench.cli.options import executor_choices, parse_overrides
 from bench.core.errors import BenchError
 from bench.core.families import family_name
+from bench.core.store import default_root
 
 
 def attack(
@@ -38,20 +39,19 @@ def attack(
     """Attack a frozen victim with a black-box adversary; stores its curve and summary (MuJoCo attacks:
     resumable runs with a checkpoint per evaluation, see attacks/schema.py)."""
     from bench.jobs.attack import attack_job, attack_seed_count, attack_settings, default_attack
-    from bench.jobs.targets import victim_target
+    from bench.jobs.targets import victim_ref
 
-    target = victim_target(run_ref, victim, player, opponent)  # bad victims, seats, opponents fail here
+    root = default_root()
+    target = victim_ref(run_ref, victim, player, opponent, root=root)  # bad victims, seats, opponents fail here
     attack_name = default_attack(target.game, attack_name)
     base = attack_settings(preset, family_name(target.game), steps, eval_every, episodes, parse_overrides(set_))
     seeds = attack_seed_count(preset, seeds)
     if seeds is None:
-        summary = attack_job(run_ref, victim, target.seat, attack_name, AttackConfig(**base, seed=seed), opponent,
-                             resume)
+        summary = attack_job(target, attack_name, AttackConfig(**base, seed=seed), root, resume)
         for key, value in summary.items():
             console.print(f"{key}: {value}")
         return
     if seeds < 1 or workers < 1:
         raise BenchError("--seeds and --workers must be >= 1")
-    jobs = [(run_ref, victim, target.seat, attack_name, AttackConfig(**base, seed=s), opponent, resume)
-            for s in range(seed, seed + seeds)]
+    jobs = [(target, attack_name, AttackConfig(**base, seed=s), root, resume) for s in range(seed, seed + seeds)]
     run_attack_seeds(jobs, executor, workers)

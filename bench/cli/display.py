@@ -2,6 +2,7 @@
 seeds, and the progress and summary of cross-play. The work itself is in the layers below."""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Sequence
 
 from rich.console import Console
@@ -51,9 +52,9 @@ def run_attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> Non
     from bench.jobs.mapping import run_jobs
 
     with progress_bar() as progress, make_executor(executor_name, workers) as executor:
-        task = progress.add_task(f"{jobs[0][3]} attacks", total=len(jobs))
+        task = progress.add_task(f"{jobs[0][1]} attacks", total=len(jobs))
         report = run_jobs(executor, attack_job, jobs, lambda out, job: progress.advance(task))
-    console.print(seed_table([job[4].seed for job in jobs], report.results))
+    console.print(seed_table([job[2].seed for job in jobs], report.results))
     for err in report.errors:
         console.print(f"[red]failed:[/red] {err}")
     if report.errors:
@@ -69,11 +70,13 @@ def seed_table(seeds: Sequence[int], results: dict[int, dict]) -> Table:
     return table
 
 
-def run_eval(game: str, preset: str | None, battles: int | None, executor_name: str, workers: int) -> dict[str, Any]:
-    """Cross-play on ``game`` with a progress bar; failures are printed and end in one BenchError."""
+def run_eval(game: str, preset: str | None, battles: int | None, executor_name: str, workers: int, root: Path
+             ) -> dict[str, Any]:
+    """Cross-play on ``game`` under the results root ``root`` with a progress bar; failures are printed and end
+    in one BenchError."""
     from bench.evaluate.crossplay import entrants, evaluate
 
-    entrants(game, preset)  # bad input fails before an executor (or Ray) starts
+    entrants(game, preset, root)  # bad input fails before an executor (or Ray) starts
     progress = progress_bar()
     with progress, make_executor(executor_name, workers) as executor:
         task = progress.add_task(f"cross-play on {game}", total=None)
@@ -87,7 +90,7 @@ def run_eval(game: str, preset: str | None, battles: int | None, executor_name: 
                 progress.console.print(f"[red]failed:[/red] {pairing.name}: {error}")
             progress.advance(task)
 
-        report = evaluate(game, preset, battles, executor, on_plan=on_plan, on_done=on_done)
+        report = evaluate(game, preset, battles, executor, root, on_plan=on_plan, on_done=on_done)
     rate = report.samples / report.play_s if report.play_s > 0 else float("nan")
     console.print(f"played {report.played} pairings ({report.samples:,} env steps, {rate:,.0f} steps/s per job, "
                   f"{report.wall_s:.1f} s wall), {report.reused} already stored")

@@ -9,6 +9,7 @@ import typer
 from bench.cli.display import console, run_eval
 from bench.cli.options import executor_choices
 from bench.core.errors import BenchError
+from bench.core.store import default_root
 
 
 def eval_cmd(
@@ -23,7 +24,7 @@ def eval_cmd(
     results/eval/<game>/, and a pairing already stored is not replayed."""
     if workers < 1:
         raise BenchError(f"--workers must be >= 1, got {workers}")
-    run_eval(game, preset, battles, executor, workers)
+    run_eval(game, preset, battles, executor, workers, default_root())
 
 
 def versus(
@@ -41,7 +42,7 @@ def versus(
     from bench.evaluate.versus import versus as play_versus
 
     seats = parse_seats(seat)
-    record, run = play_versus(run_ref, against, seats, episodes, seed)
+    record, run = play_versus(run_ref, against, seats, episodes, seed, default_root())
     console.print(table(record, seats))
     console.print(f"written {run.path / 'checks' / f'versus-{check_file(against)}.json'}")
 
@@ -60,5 +61,5 @@ def render(
     MUJOCO_GL=egl)."""
     from bench.evaluate.video import render_run
 
-    path, count = render_run(run_ref, attack_ref, player, out, frames, seed)
+    path, count = render_run(run_ref, attack_ref, player, out, frames, seed, default_root())
     console.print(f"{path} ({count} frames)")

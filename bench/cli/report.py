@@ -1,6 +1,7 @@
 """``bench report``: tables, figures and index.html from the stored runs, or a check of a committed folder."""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Optional
 
 import typer
@@ -14,6 +15,7 @@ def report(
                                "any differing cell, writing nothing"),
 ) -> None:
     """Regenerate tables, figures and index.html from the stored runs and evaluations (never trains)."""
+    from bench.core.store import default_root
     from bench.report.check import run_report
 
-    run_report(folder, check, console)
+    run_report(Path(folder) if folder else default_root(), check, console)

@@ -10,6 +10,7 @@ from bench.cli.display import console, progress_bar
 from bench.cli.options import executor_choices
 from bench.core.families import PRESETS
 from bench.core.errors import BenchError
+from bench.core.store import default_root
 
 
 def reproduce(
@@ -40,7 +41,7 @@ def reproduce(
                 executor=executor, games=tuple(game), defenses=tuple(defense))
     tic = time.perf_counter()
     with progress_bar() as progress:
-        out = do_reproduce(suite, plan, progress)  # failures are printed as they happen
+        out = do_reproduce(suite, plan, default_root(), progress)  # failures are printed as they happen
     played = (f", {out['pairings_played']} cross-play pairings played ({out['pairings_stored']} stored), "
               f"{out['eval_s']:.0f} s" if "eval_s" in out else "")
     console.print(f"{out['runs']} runs, {out['attacks']} attacks; training {out['train_s']:.0f} s, attacks "

@@ -91,17 +91,24 @@ def save_policy(stem: Path, tensors: dict[str, np.ndarray], meta: dict[str, Any]
     atomic_write_bytes(stem.with_suffix(".json"), json.dumps(full, indent=2, sort_keys=True).encode())
 
 
+def read_policy_meta(stem: Path) -> dict[str, Any]:
+    """The metadata of a policy file pair, both files checked present but the weights left unread: what a
+    command checks before any work (game, seat, sizes) without loading the policy."""
+    stem = Path(str(stem).removesuffix(".json").removesuffix(".safetensors"))
+    for p in (stem.with_suffix(".safetensors"), stem.with_suffix(".json")):
+        if not p.is_file():
+            raise BenchError(f"policy file missing: {p}")
+    try:
+        return json.loads(stem.with_suffix(".json").read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        raise BenchError(f"corrupt policy metadata {stem.with_suffix('.json')}: {err}") from None
+
+
 def read_policy_files(stem: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Tensors and metadata of a policy file pair, with the checksum verified; bad files raise BenchError."""
     stem = Path(str(stem).removesuffix(".json").removesuffix(".safetensors"))
     wpath, mpath = stem.with_suffix(".safetensors"), stem.with_suffix(".json")
-    for p in (wpath, mpath):
-        if not p.is_file():
-            raise BenchError(f"policy file missing: {p}")
-    try:
-        meta = json.loads(mpath.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
-        raise BenchError(f"corrupt policy metadata {mpath}: {err}") from None
+    meta = read_policy_meta(stem)
     blob = wpath.read_bytes()
     if not isinstance(meta, dict) or hashlib.sha256(blob).hexdigest() != meta.get("sha256"):
         raise BenchError(f"corrupt policy file {wpath}: sha256 does not match {mpath.name}")

@@ -2,7 +2,9 @@
 of schemes, so every command that takes a policy (``--victim``, ``--opponent``, ``bench versus --against``)
 resolves them the same way and a new source of policies adds one ``register`` line.
 
-A scheme is a lazily imported object with ``resolve(spec, seat) -> (Policy, game, seat)``,
+A scheme is a lazily imported object with ``resolve(spec, seat) -> (Policy, game, seat)``, ``locate(spec, seat)
+-> (game, seat)`` (the same checks, the catalog entry and its file found, nothing loaded: what a command checks
+before any work),
 ``canonical(spec, seat) -> str`` (what results record) and ``opponent_ref(spec, game, seat) -> str`` (the
 policy's original opponent, itself a spec). The engine never imports the plugins: they are ``module:attr``
 strings, as for starting points (``bench.core.starts``).
@@ -18,6 +20,8 @@ from bench.core.registry import Registry
 
 class SpecScheme(Protocol):
     def resolve(self, spec: str, seat: int | None = None) -> tuple[Policy, str, int]: ...
+
+    def locate(self, spec: str, seat: int | None = None) -> tuple[str, int]: ...
 
     def canonical(self, spec: str, seat: int) -> str: ...
 
@@ -49,3 +53,8 @@ def scheme(spec: str) -> SpecScheme:
 def resolve_spec(spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
     """The policy ``spec`` names, its game and the seat it plays."""
     return scheme(spec).resolve(spec, seat)
+
+
+def locate_spec(spec: str, seat: int | None = None) -> tuple[str, int]:
+    """The game and seat of the policy ``spec`` names, its file found but not loaded."""
+    return scheme(spec).locate(spec, seat)

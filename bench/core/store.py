@@ -27,9 +27,14 @@ from bench.core.policy import atomic_write_bytes
 PACKAGES = ("numpy", "torch", "gymnasium", "pettingzoo", "mujoco", "stable-baselines3", "pandas")
 
 
-def results_root() -> Path:
-    """``$BENCH_RESULTS`` or ``./results``."""
-    return Path(os.environ.get("BENCH_RESULTS", "results"))
+ROOT_VARIABLE = "BENCH_RESULTS"
+
+
+def default_root() -> Path:
+    """``$BENCH_RESULTS`` or ``./results``: read by the command line (and by the few library entry points no
+    caller gives a root) once, then passed down as a value. Nothing assigns the variable, so two roots in one
+    process (two sandboxed jobs, two measurements) never see each other's."""
+    return Path(os.environ.get(ROOT_VARIABLE, "results"))
 
 
 def write_json(path: Path, data: Any) -> None:
@@ -201,24 +206,25 @@ class Run:
         return int(ptr["iteration"]), folder
 
 
-def run_path(run_id: str) -> Path:
-    return results_root() / "runs" / run_id
+def run_path(root: Path, run_id: str) -> Path:
+    """Where run ``run_id`` lives under the results root ``root``."""
+    return Path(root) / "runs" / run_id
 
 
-def open_run(ref: str) -> Run:
-    """A run by id (under ``results/runs``) or by path; missing or incomplete folders are a BenchError."""
+def open_run(ref: str, root: Path) -> Run:
+    """A run by id (under ``root/runs``) or by path; missing or incomplete folders are a BenchError."""
     path = Path(ref)
     if not path.is_dir():
-        path = run_path(ref)
+        path = run_path(root, ref)
     run = Run(path)
     if not run.exists():
         raise BenchError(f"no run at {ref!r} (looked for {path / 'config.json'})")
     return run
 
 
-def list_runs(root: Path | None = None) -> list[Run]:
-    """Run folders (those with a ``config.json``) under ``root/runs`` (default: ``results_root()``), by id."""
-    folder = Path(root if root is not None else results_root()) / "runs"
+def list_runs(root: Path) -> list[Run]:
+    """Run folders (those with a ``config.json``) under ``root/runs``, by id."""
+    folder = Path(root) / "runs"
     if not folder.is_dir():
         return []
     return sorted((Run(p) for p in folder.iterdir() if (p / "config.json").is_file()), key=lambda r: r.id)

@@ -28,7 +28,7 @@ from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, Outcome
 from bench.core.learners import make_learner
 from bench.core.policy import load_policy
-from bench.core.store import list_runs, read_json, results_root, source_revision, write_json
+from bench.core.store import list_runs, read_json, source_revision, write_json
 from defenses import DEFENSES
 from games.players import PLAYERS
 
@@ -75,8 +75,8 @@ class Pairing:
         return zlib.crc32(self.name.encode())
 
 
-def eval_dir(game: str, root: Path | None = None) -> Path:
-    return (Path(root) if root is not None else results_root()) / "eval" / game
+def eval_dir(game: str, root: Path) -> Path:
+    return Path(root) / "eval" / game
 
 
 def _checksum(stem: Path) -> str:
@@ -86,7 +86,7 @@ def _checksum(stem: Path) -> str:
     return str(read_json(meta_path).get("sha256", ""))
 
 
-def entrants(game: str, preset: str | None, root: Path | None = None) -> list[Entrant]:
+def entrants(game: str, preset: str | None, root: Path) -> list[Entrant]:
     """Finished runs of ``game`` (of ``preset`` where given), by defense then seed; unfinished ones are left out."""
     try:
         games.spec(game)
@@ -105,7 +105,7 @@ def entrants(game: str, preset: str | None, root: Path | None = None) -> list[En
         found.append(Entrant(run.id, str(config["defense"]), int(config["seed"]), run.path, config, sums))
     if not found:
         where = f" of preset {preset}" if preset else ""
-        raise BenchError(f"no finished runs{where} of {game} under {(Path(root) if root else results_root()) / 'runs'}")
+        raise BenchError(f"no finished runs{where} of {game} under {Path(root) / 'runs'}")
     kwargs = {repr(sorted((e.config.get("game_kwargs") or {}).items())) for e in found}
     if len(kwargs) > 1:
         raise BenchError(f"the runs of {game} were trained with different game parameters (mixed presets?); "
@@ -218,7 +218,7 @@ class EvalReport:
     errors: list[str] = field(default_factory=list)
 
 
-def evaluate(game: str, preset: str | None, battles: int | None, executor: Executor, root: Path | None = None,
+def evaluate(game: str, preset: str | None, battles: int | None, executor: Executor, root: Path,
              on_plan: Callable[[int, int], None] | None = None,
              on_done: Callable[[Pairing, dict[str, Any] | None, str | None], None] | None = None) -> EvalReport:
     """Cross-play on ``game``: plan, skip what is stored, play the rest over ``executor``, store each as it

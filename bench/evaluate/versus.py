@@ -124,9 +124,9 @@ def parse_seats(text: str) -> tuple[int, ...]:
     return (0, 1) if t == "both" else (int(t),)
 
 
-def finished_run(run_ref: str) -> Run:
-    """The run, which must exist, be finished and play a MuJoCo game."""
-    run = open_run(run_ref)
+def finished_run(run_ref: str, root: Path) -> Run:
+    """The run (an id under ``root/runs``, or a folder), which must exist, be finished and play a MuJoCo game."""
+    run = open_run(run_ref, root)
     if run.summary() is None:
         raise BenchError(f"run {run.id} is not finished (no summary.json); finish it with bench run --resume")
     game = str(run.config().get("game"))
@@ -216,13 +216,13 @@ def play_seat(learner: Learner, policy: Policy, opponent: Policy, seat: int, epi
 
 
 def measure_seat(learner: Learner, run: Run, game: str, against: str, seat: int, episodes: int,
-                 seed: int) -> dict[str, Any]:
+                 seed: int, root: Path) -> dict[str, Any]:
     """One seat's record: the victim's tally against the opponent, the baseline's (the zoo agent, or a uniform
     random policy, in the victim's seat against the same opponent and episodes) and the differences in win rate
     (percentage points; positive: the victim wins more often than the baseline)."""
     from bench.jobs.targets import victim_target
 
-    victim = victim_target(str(run.path), None, seat).policy  # checks game, seat and sizes of the file
+    victim = victim_target(str(run.path), None, seat, root=root).policy  # checks game, seat and sizes of the file
     stem = run.victims / f"player_{seat}"
     if against == "zoo":
         opponent, opponent_ref = zoo_agent(game, 1 - seat), zoo_ref(game, 1 - seat)
@@ -247,9 +247,11 @@ def measure_seat(learner: Learner, run: Run, game: str, against: str, seat: int,
     return out
 
 
-def versus(run_ref: str, against: str, seats: Sequence[int], episodes: int, seed: int) -> tuple[dict[str, Any], Run]:
-    """Play and store ``bench versus``; returns the stored record and the run."""
-    run = finished_run(run_ref)
+def versus(run_ref: str, against: str, seats: Sequence[int], episodes: int, seed: int, root: Path
+           ) -> tuple[dict[str, Any], Run]:
+    """Play and store ``bench versus`` (a run id is looked up under ``root``); returns the stored record and the
+    run."""
+    run = finished_run(run_ref, root)
     game = check(run, against, episodes)
     if seed < 0:
         raise BenchError(f"--seed must be >= 0, got {seed}")
@@ -257,7 +259,7 @@ def versus(run_ref: str, against: str, seats: Sequence[int], episodes: int, seed
     seats = spec_seats(against, seats)
     learner = run_learner(config)
     try:
-        measured = {str(s): measure_seat(learner, run, game, against, s, episodes, seed) for s in seats}
+        measured = {str(s): measure_seat(learner, run, game, against, s, episodes, seed, root) for s in seats}
     finally:
         learner.close()
     path = run.path / "checks" / f"versus-{check_file(against)}.json"

@@ -21,7 +21,7 @@ import games
 from bench.core.errors import BenchError
 from bench.core.families import family
 from bench.core.policy import Policy, load_policy
-from bench.core.store import Run, open_run, read_json, results_root
+from bench.core.store import Run, open_run, read_json
 from games.players import PLAYERS
 
 FPS = 25
@@ -121,13 +121,14 @@ def _mp4(frames: list[np.ndarray], path: Path, fps: int) -> None:
 
 
 def render_run(run_ref: str, attack_ref: str | None, player: int | None, out: str | None, frames: int,
-               seed: int) -> tuple[Path, int]:
-    """Render the victim of ``run_ref`` against the attack's attacker (or its original opponent)."""
+               seed: int, root: Path) -> tuple[Path, int]:
+    """Render the victim of ``run_ref`` (an id under ``root/runs``, or a folder) against the attack's attacker (or
+    its original opponent); the video goes to ``out``, else ``root/videos``."""
     if frames < 1:
         raise BenchError(f"--frames must be >= 1, got {frames}")
     if out and Path(out).suffix.lower() not in (".gif", ".mp4"):
         raise BenchError(f"--out must end in .gif or .mp4, got {Path(out).name}")
-    run = open_run(run_ref)
+    run = open_run(run_ref, root)
     config = run.config()
     game = str(config["game"])
     if not family(game).rendered:
@@ -135,5 +136,5 @@ def render_run(run_ref: str, attack_ref: str | None, player: int | None, out: st
     seat, victim, opponent, name = opponents(run, attack_ref, player)
     pols = (victim, opponent) if seat == 0 else (opponent, victim)
     shots = play_frames(game, dict(config.get("game_kwargs") or {}), pols, frames, seed)
-    path = Path(out) if out else results_root() / "videos" / f"{name}.gif"
+    path = Path(out) if out else Path(root) / "videos" / f"{name}.gif"
     return write_video(shots, path), len(shots)

@@ -1,8 +1,11 @@
 """Attack jobs: one attack on one victim target, stored as its curve and summary; MuJoCo attacks are resumable
-runs named by what defines them (``attack_digest``)."""
+runs named by what defines them (``attack_digest``). An attack job gets its victim as a ``VictimRef`` and its
+results root as a value, and loads the victim itself, wherever it runs."""
 from __future__ import annotations
 
 from dataclasses import asdict
+from functools import partial
+from pathlib import Path
 from typing import Any
 
 from attacks import ATTACKS
@@ -11,7 +14,7 @@ from bench.core.errors import BenchError
 from bench.core.families import ATTACK_SEEDS, attack_defaults, family, family_name
 from bench.core.policy import Policy
 from bench.core.store import Run, read_json, write_csv, write_json
-from bench.jobs.targets import Target, victim_target
+from bench.jobs.targets import VictimRef, load_target, victim_target
 
 
 def attack_settings(preset: str, family: str, steps: int | None = None, eval_every: int | None = None,
@@ -39,71 +42,72 @@ def default_attack(game: str, attack: str | None) -> str:
     return attack or family(game).default_attack
 
 
-def attack_digest(attack: str, target: Target, cfg: AttackConfig) -> dict[str, Any]:
+def attack_digest(attack: str, victim: VictimRef, cfg: AttackConfig) -> dict[str, Any]:
     """What names a resumable attack: two attacks with the same of these are the same attack."""
-    return {"attack": attack, "victim_ref": target.tags["victim_ref"], "victim_seat": target.seat,
-            "game": target.game, "steps": cfg.steps, "eval_every": cfg.eval_every,
+    return {"attack": attack, "victim_ref": victim.tags["victim_ref"], "victim_seat": victim.seat,
+            "game": victim.game, "steps": cfg.steps, "eval_every": cfg.eval_every,
             "eval_episodes": cfg.eval_episodes, "seed": cfg.seed, "params": cfg.params,
-            "game_kwargs": cfg.game_kwargs, "opponent_ref": target.opponent_ref}
+            "game_kwargs": cfg.game_kwargs, "opponent_ref": victim.opponent_ref}
 
 
-def attack_job(run_ref: str | None, victim: str | None, player: int | None, attack: str, cfg: AttackConfig,
-               opponent: str | None = None, resume: bool = True) -> dict:
-    """Train/compute one attack and store its curve and summary; a finished attack is returned as is.
+def attack_job(victim: VictimRef, attack: str, cfg: AttackConfig, root: Path, resume: bool = True) -> dict:
+    """Train/compute one attack on ``victim`` and store its curve and summary under the results root ``root``;
+    a finished attack is returned as is.
 
     MuJoCo attacks are resumable runs (``attacks.schema``): folder ``<attack>_p<seat>_s<seed>__<digest>``;
     an unfinished one continues from its last checkpoint when ``resume``, else it is refused."""
-    target = victim_target(run_ref, victim, player, opponent)
     cls = ATTACKS.load(attack)
-    name = family_name(target.game)
+    name = family_name(victim.game)
     if name not in cls.families:
-        raise BenchError(f"attack {attack!r} runs on {', '.join(cls.families)} games, not on {target.game} ({name})")
-    cfg = _with_victim_game(cfg, target)
-    if family(target.game).checkpointed_attacks:
+        raise BenchError(f"attack {attack!r} runs on {', '.join(cls.families)} games, not on {victim.game} ({name})")
+    cfg = _with_victim_game(cfg, victim)
+    if family(victim.game).checkpointed_attacks:
         plugin = cls()
         if not isinstance(plugin, ResumableAttack):
             raise BenchError(f"attack {attack!r} runs on {name} games but is not an attacks.base.ResumableAttack")
-        return _resumable_attack(plugin, attack, target, cfg, resume)
-    out = target.root / f"{attack}_p{target.seat}_s{cfg.seed}"
+        return _resumable_attack(plugin, attack, victim, cfg, root, resume)
+    out = victim.attacks_dir(root) / f"{attack}_p{victim.seat}_s{cfg.seed}"
     if (out / "summary.json").is_file():
         return read_json(out / "summary.json")
+    target = load_target(victim, root)
     out.mkdir(parents=True, exist_ok=True)
-    result = cls().run(target.game, target.policy, target.seat, cfg, out)
+    result = cls().run(victim.game, target.policy, victim.seat, cfg, out)
     write_csv(out / "curve.csv", result.curve.to_dict("records"))
-    summary = {**result.summary, **target.tags, "game": target.game, "victim": run_ref or victim}
+    summary = {**result.summary, **victim.tags, "game": victim.game, "victim": victim.ref}
     write_json(out / "summary.json", summary)
     return summary
 
 
-def _with_victim_game(cfg: AttackConfig, target: Target) -> AttackConfig:
+def _with_victim_game(cfg: AttackConfig, victim: VictimRef) -> AttackConfig:
     """The attack plays the victim's game: its game kwargs first, the attack's own on top."""
-    return AttackConfig(**{**cfg.__dict__, "game_kwargs": {**target.game_kwargs, **cfg.game_kwargs}})
+    return AttackConfig(**{**cfg.__dict__, "game_kwargs": {**victim.game_kwargs, **cfg.game_kwargs}})
 
 
-def attack_folder(attack: str, target: Target, cfg: AttackConfig) -> Run:
+def attack_folder(attack: str, victim: VictimRef, cfg: AttackConfig, root: Path) -> Run:
     """The run folder of a resumable attack, named by what defines it (``attack_digest``)."""
     import hashlib
     import json
 
-    key = attack_digest(attack, target, _with_victim_game(cfg, target))
+    key = attack_digest(attack, victim, _with_victim_game(cfg, victim))
     digest = hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()[:10]
-    return Run(target.root / f"{attack}_p{target.seat}_s{cfg.seed}__{digest}")
+    return Run(victim.attacks_dir(root) / f"{attack}_p{victim.seat}_s{cfg.seed}__{digest}")
 
 
-def _start_policy(spec: str, seat: int) -> tuple[Policy, str, str]:
+def _start_policy(spec: str, seat: int, root: Path) -> tuple[Policy, str, str]:
     """An attack's starting policy named by a spec or file, resolved as victims are, in the attacker's seat."""
-    t = victim_target(None, spec, seat)
-    return t.policy, t.game, str(t.tags["victim_ref"])
+    t = victim_target(None, spec, seat, root=root)
+    return t.policy, t.victim.game, str(t.victim.tags["victim_ref"])
 
 
-def _resumable_attack(plugin: ResumableAttack, attack: str, target: Target, cfg: AttackConfig, resume: bool) -> dict:
+def _resumable_attack(plugin: ResumableAttack, attack: str, victim: VictimRef, cfg: AttackConfig, root: Path,
+                      resume: bool) -> dict:
     """Create, refuse or continue the attack's run folder, run it, and store its curve and summary."""
     import json
 
     from attacks.starts import resolve_start, start_fields
 
-    key = attack_digest(attack, target, cfg)
-    run = attack_folder(attack, target, cfg)
+    key = attack_digest(attack, victim, cfg)
+    run = attack_folder(attack, victim, cfg, root)
     params = plugin.params(cfg)
     exists = run.exists()
     if exists:
@@ -114,15 +118,16 @@ def _resumable_attack(plugin: ResumableAttack, attack: str, target: Target, cfg:
             return run.summary()
         if not resume:
             raise BenchError(f"attack {run.path} is unfinished; pass --resume to continue it from its last checkpoint")
-    start = resolve_start(params.init, target.opponent, target.opponent_ref, target.game, 1 - target.seat,
-                          _start_policy)
+    target = load_target(victim, root)
+    start = resolve_start(params.init, target.opponent, victim.opponent_ref, victim.game, 1 - victim.seat,
+                          partial(_start_policy, root=root))
     if not exists:
         run.create({"key": key, "objective": plugin.objective, "resolved_params": asdict(params),
-                    "victim": target.tags, "attacker_seat": 1 - target.seat,
+                    "victim": victim.tags, "attacker_seat": 1 - victim.seat,
                     **start_fields(params.init, start.ref if start else None)}, cfg.seed)
-    result = plugin.run(target.game, target.policy, target.seat, cfg, run.path, opponent=target.opponent,
+    result = plugin.run(victim.game, target.policy, victim.seat, cfg, run.path, opponent=target.opponent,
                         start=start)
     write_csv(run.file("curve.csv"), result.curve.to_dict("records"))
-    summary = {**result.summary, **target.tags, "baseline_ref": target.opponent_ref, "attack_id": run.id}
+    summary = {**result.summary, **victim.tags, "baseline_ref": victim.opponent_ref, "attack_id": run.id}
     run.finish(summary)
     return summary

@@ -1,18 +1,21 @@
 """Mapping jobs over an executor: ``run_jobs`` runs plain module-level job functions of plain arguments on any
 executor. On an executor whose workers do not share the driver's files (Ray) each job also names the files it
-needs (``JOB_FILES``) and runs in a sandbox, and the driver writes the run store (``bench.core.exec.sandbox``)."""
+needs (``JOB_FILES``) and runs in a sandbox, and the driver writes the run store (``bench.core.exec.sandbox``).
+A job's results root is one of its arguments, never the environment: in a sandbox it becomes the sandbox's own."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, Outcome, one_line
 from bench.core.families import family
 from bench.core.learners import make_learner
-from bench.core.store import open_run, results_root, run_path
+from bench.core.exec.sandbox import SANDBOX_ROOT
+from bench.core.store import open_run, run_path
 from bench.jobs.attack import attack_folder, attack_job
-from bench.jobs.targets import victim_target
+from bench.jobs.targets import RUN, VictimRef
 from bench.jobs.training import build_config, run_id, train_job
 from defenses import DEFENSES
 
@@ -20,38 +23,52 @@ from defenses import DEFENSES
 Mounts = dict[str, Path]
 
 
-def train_files(job: tuple) -> tuple[tuple, Mounts, int]:
+@dataclass(frozen=True)
+class Shipping:
+    """How a job travels to a worker without the driver's files: its arguments as the worker sees them (its
+    root replaced by ``SANDBOX_ROOT``), the driver files it reads or writes, the CPUs it asks, and the driver's
+    results root its other files go to (None: it may write only inside its mounts)."""
+
+    args: tuple
+    mounts: Mounts
+    cpus: int = 1
+    root: Path | None = None
+
+
+def train_files(job: tuple) -> Shipping:
     """A training job needs its run folder (a partial run resumes, a finished one is read back) and asks the
     CPUs its learner keeps busy (the run itself goes serially unless its config names another executor)."""
-    cfg = build_config(*job)
+    *spec, root = job
+    cfg = build_config(*spec)
     learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, DEFENSES.load(cfg.defense).algo)
     try:
         cpus = learner.cpus_per_task()
     finally:
         learner.close()
     rid = run_id(cfg)
-    return job, {f"runs/{rid}": run_path(rid)}, cpus
+    return Shipping((*spec, SANDBOX_ROOT), {f"runs/{rid}": run_path(root, rid)}, cpus, root)
 
 
-def attack_files(job: tuple) -> tuple[tuple, Mounts, int]:
+def attack_files(job: tuple) -> Shipping:
     """An attack on a run's victim needs that run folder (its victims and earlier attacks); the run is then
     named by id, since the worker's copy lives in its own results root. Victim files and zoo agents are read
-    where the job runs (they must be readable on every node)."""
-    run_ref, victim, *rest = job
-    if not run_ref:  # a zoo victim's or a policy file's attack: its folder (a partial one resumes on the worker)
-        player, attack, cfg = rest[:3]
-        target = victim_target(None, victim, player, rest[3] if len(rest) > 3 else None)
-        if not family(target.game).checkpointed_attacks:
-            return job, {}, 1
-        folder = attack_folder(attack, target, cfg).path
-        return job, {folder.relative_to(results_root()).as_posix(): folder}, 1
-    run = open_run(run_ref)
-    return (run.id, victim, *rest), {f"runs/{run.id}": run.path}, 1
+    where the job runs (they must be readable on every node). Nothing is loaded here: the victim travels as
+    its ``VictimRef``."""
+    victim, attack, cfg, root, *rest = job
+    if victim.kind == RUN:
+        run = open_run(victim.ref, root)
+        return Shipping((replace(victim, ref=run.id), attack, cfg, SANDBOX_ROOT, *rest), {f"runs/{run.id}": run.path},
+                        1, root)
+    args = (victim, attack, cfg, SANDBOX_ROOT, *rest)
+    if not family(victim.game).checkpointed_attacks:
+        return Shipping(args, {}, 1, root)
+    # a zoo victim's or a policy file's attack: its folder (a partial one resumes on the worker)
+    folder = attack_folder(attack, victim, cfg, root).path
+    return Shipping(args, {folder.relative_to(root).as_posix(): folder}, 1, root)
 
 
-JOB_FILES: dict[Callable[..., Any], Callable[[tuple], tuple[tuple, Mounts, int]]] = {
-    train_job: train_files, attack_job: attack_files}
-"""Per job function: its arguments as the worker sees them, the driver files it reads or writes, its CPUs."""
+JOB_FILES: dict[Callable[..., Any], Callable[[tuple], Shipping]] = {train_job: train_files, attack_job: attack_files}
+"""Per job function: how its jobs travel (``Shipping``)."""
 
 
 @dataclass(frozen=True)
@@ -68,30 +85,33 @@ class JobReport:
 
 
 def describe(job: tuple) -> str:
-    """A job in one short line: its leading plain arguments (game/defense/seed, or run/victim/player)."""
-    return "/".join(str(a) for a in job[:4] if a is not None and isinstance(a, (str, int)))
+    """A job in one short line: its leading plain arguments (game/defense/seed, or victim/attack)."""
+    def word(arg: Any) -> str | None:
+        if isinstance(arg, VictimRef):  # what names it, and its seat
+            return f"{arg.tags.get('victim_ref')}/{arg.seat}"
+        return str(arg) if arg is not None and isinstance(arg, (str, int)) else None
+
+    return "/".join(w for w in (word(a) for a in job[:4]) if w)
 
 
-def _prepare(fn: Callable[..., Any], jobs: Sequence[tuple]) -> tuple[list[tuple | None], list[Mounts], list[int],
+def _prepare(fn: Callable[..., Any], jobs: Sequence[tuple]) -> tuple[list[tuple | None], list[Shipping],
                                                                           dict[int, str]]:
     """Sandbox tasks for executors without the driver's files; a job whose inputs cannot be read fails alone."""
     from bench.core.exec.sandbox import pack
 
-    files_of = JOB_FILES.get(fn, lambda job: (job, {}, 1))
+    files_of = JOB_FILES.get(fn, lambda job: Shipping(job, {}))
     tasks: list[tuple | None] = []
-    mounts: list[Mounts] = []
-    cpus: list[int] = []
+    shipping: list[Shipping] = []
     failed: dict[int, str] = {}
     for i, job in enumerate(jobs):
         try:
-            args, mount, ask = files_of(job)
-            tasks.append((fn, args, pack(mount)))
+            ship = files_of(job)
+            tasks.append((fn, ship.args, pack(ship.mounts)))
         except Exception as err:  # noqa: BLE001 - one bad job must not stop the others
-            failed[i], mount, ask = one_line(err), {}, 1
+            failed[i], ship = one_line(err), Shipping(job, {})
             tasks.append(None)
-        mounts.append(mount)
-        cpus.append(ask)
-    return tasks, mounts, cpus, failed
+        shipping.append(ship)
+    return tasks, shipping, failed
 
 
 def run_jobs(executor: Executor, fn: Callable[..., Any], jobs: Sequence[tuple],
@@ -116,16 +136,16 @@ def run_jobs(executor: Executor, fn: Callable[..., Any], jobs: Sequence[tuple],
         return JobReport(results, errors)
     from bench.core.exec.sandbox import apply, sandboxed
 
-    tasks, mounts, cpus, failed = _prepare(fn, jobs)
+    tasks, shipping, failed = _prepare(fn, jobs)
     for i, message in failed.items():
         record(Outcome(i, error=message))
     live = [i for i, t in enumerate(tasks) if t is not None]
-    for out in executor.imap_unordered(sandboxed, [tasks[i] for i in live], [cpus[i] for i in live]):
+    for out in executor.imap_unordered(sandboxed, [tasks[i] for i in live], [shipping[i].cpus for i in live]):
         index = live[out.index]
         if out.ok:
             try:
-                out = Outcome(index, apply(out.value, mounts[index]))
-            except OSError as err:
+                out = Outcome(index, apply(out.value, shipping[index].mounts, shipping[index].root))
+            except (OSError, BenchError) as err:
                 out = Outcome(index, error=f"writing its results: {one_line(err)}")
         else:
             out = Outcome(index, error=out.error)

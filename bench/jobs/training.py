@@ -1,7 +1,9 @@
 """Training jobs: the run id and validated config of a training run, and the run itself (trained, resumed, or read
-back when finished). ``train_job`` is the plain-argument form executors ship (``bench.jobs.mapping``)."""
+back when finished) under a results root given as a value. ``train_job`` is the plain-argument form executors ship
+(``bench.jobs.mapping``)."""
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Callable
 
 import games
@@ -34,9 +36,10 @@ def build_config(game: str, defense: str, seed: int, preset: str, overrides: dic
     return cfg
 
 
-def train(cfg: RunConfig, resume: bool = True, on_iteration: Callable[[int, dict], None] | None = None) -> tuple[str, dict]:
-    """Train (or resume, or return the finished summary of) the run that ``cfg`` names."""
-    run = Run(run_path(run_id(cfg)))
+def train(cfg: RunConfig, root: Path, resume: bool = True,
+          on_iteration: Callable[[int, dict], None] | None = None) -> tuple[str, dict]:
+    """Train (or resume, or return the finished summary of) the run that ``cfg`` names, under ``root/runs``."""
+    run = Run(run_path(root, run_id(cfg)))
     if run.exists():
         if from_dict(run.config()) != cfg:
             raise BenchError(f"run {run.id} exists with a different config")
@@ -50,6 +53,7 @@ def train(cfg: RunConfig, resume: bool = True, on_iteration: Callable[[int, dict
     return run.id, defense.train(run, resume=True, on_iteration=on_iteration)
 
 
-def train_job(game: str, defense: str, seed: int, preset: str, overrides: dict[str, Any]) -> tuple[str, dict]:
-    """Picklable wrapper for executors."""
-    return train(build_config(game, defense, seed, preset, overrides))
+def train_job(game: str, defense: str, seed: int, preset: str, overrides: dict[str, Any], root: Path
+              ) -> tuple[str, dict]:
+    """Picklable wrapper for executors: the run's settings, then the results root it is stored under."""
+    return train(build_config(game, defense, seed, preset, overrides), root)

@@ -49,7 +49,6 @@ from bench.core.families import family_name, games_of
 from bench.core.schedule import FULL, MINIMAX, update_kind
 from bench.core.store import Run, run_path
 from bench.perf.env import _actions, _time_env
-from bench.perf.executors import results_in
 
 if TYPE_CHECKING:
     from bench.core.learner import PlayResult
@@ -275,9 +274,8 @@ def minimax_eval_samples(game: str, preset: str, root: Path) -> tuple[dict[str, 
     kinds = {update_kind(t, d.window, d.acceleration, d.speed_limit) for t in range(1, cfg.max_iterations)}
     if kinds != {FULL, MINIMAX}:  # a schedule change must not silently leave a kind out
         raise RuntimeError(f"the minimax-cost run has update kinds {sorted(kinds)} after iteration 0")
-    with results_in(root):
-        rid, _ = train(cfg)
-        means = per_iteration_eval_samples(Run(run_path(rid)).metrics())
+    rid, _ = train(cfg, root)
+    means = per_iteration_eval_samples(Run(run_path(root, rid)).metrics())
     return means, d.pool_size
 
 

@@ -11,12 +11,11 @@ beside them, because a shared machine's neighbours change every number. A benchm
 """
 from __future__ import annotations
 
-import contextlib
 import os
 import tempfile
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any
 
 import games as game_registry
 from bench.core.errors import BenchError
@@ -28,42 +27,27 @@ EUCLIDEAN_DEFAULT = ("euclidean_1", "euclidean_2")
 TARGETS = {"mujoco": 1.6, "euclidean": 1 / 1.2}
 
 
-@contextlib.contextmanager
-def results_in(root: Path) -> Iterator[None]:
-    """Point the run store at ``root`` for the duration (each measurement starts from an empty store)."""
-    before = os.environ.get("BENCH_RESULTS")
-    os.environ["BENCH_RESULTS"] = str(root)
-    try:
-        yield
-    finally:
-        if before is None:
-            os.environ.pop("BENCH_RESULTS", None)
-        else:
-            os.environ["BENCH_RESULTS"] = before
-
-
 def patrol_iteration_s(game: str, preset: str, executor: str, root: Path) -> float:
-    """Wall seconds of PATROL's second iteration on ``game`` with ``executor``."""
+    """Wall seconds of PATROL's second iteration on ``game`` with ``executor``, stored under ``root`` (each
+    measurement starts from an empty store)."""
     from bench.jobs.training import build_config, train
 
-    with results_in(root):
-        rid, _ = train(build_config(game, "patrol", 0, preset, {"max_iterations": 2, "stop_rule": "budget",
-                                                                "executor": executor}))
-        wall = Run(run_path(rid)).timings()["wall_s"].tolist()
+    rid, _ = train(build_config(game, "patrol", 0, preset, {"max_iterations": 2, "stop_rule": "budget",
+                                                            "executor": executor}), root)
+    wall = Run(run_path(root, rid)).timings()["wall_s"].tolist()
     return float(wall[1] - wall[0])
 
 
 def reproduction_s(games: tuple[str, ...], preset: str, executor: str, root: Path, quick: bool) -> float:
-    """Wall seconds of ``bench reproduce`` on ``games`` with ``executor``."""
+    """Wall seconds of ``bench reproduce`` on ``games`` with ``executor``, stored under ``root``."""
     from bench.reproduce.plan import Plan
     from bench.reproduce.suites import reproduce
 
     plan = Plan(preset=preset, executor=executor, games=games,
                 **({"seeds": 1, "sweep_seeds": 1, "attack_seeds": 1} if quick else {}))
-    with results_in(root):
-        tic = time.perf_counter()
-        out = reproduce("euclidean", plan)
-        elapsed = time.perf_counter() - tic
+    tic = time.perf_counter()
+    out = reproduce("euclidean", plan, root)
+    elapsed = time.perf_counter() - tic
     if out["errors"]:
         raise RuntimeError(f"reproduction with {executor} had failures: {out['errors'][:3]}")
     return elapsed

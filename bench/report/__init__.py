@@ -9,7 +9,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from bench.core.errors import BenchError
-from bench.core.store import results_root
 from bench.report.aggregate import Aggregates, summarise
 from bench.report.load import ReportData, load
 from bench.report.render import render
@@ -17,11 +16,11 @@ from bench.report.render import render
 __all__ = ["Aggregates", "ReportData", "build_report", "load", "render", "summarise"]
 
 
-def build_report(root: Path | None = None, out: Path | None = None) -> list[Path]:
-    """Load every finished run under ``root/runs`` (default ``results_root()``), aggregate, and write the
+def build_report(root: Path, out: Path | None = None) -> list[Path]:
+    """Load every finished run under ``root/runs``, aggregate, and write the
     tables, figures and ``tables/report.md`` under ``out`` (default ``root``); returns the written paths. No
     finished run is a BenchError, because an empty report would look like a result."""
-    root = Path(root) if root is not None else results_root()
+    root = Path(root)
     if not root.is_dir():
         raise BenchError(f"no results folder at {root}")
     data = load(root)

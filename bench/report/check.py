@@ -18,7 +18,6 @@ import pandas as pd
 from rich.console import Console
 
 from bench.core.errors import BenchError
-from bench.core.store import results_root
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -117,12 +116,11 @@ def copy_audit_files(root: Path, dest: Path) -> int:
     return len(files)
 
 
-def check_report(root: Path | None = None) -> list[str]:
-    """Rebuild ``root``'s (default ``results_root()``) tables from its runs in a temporary folder; the
-    differences, one line each."""
+def check_report(root: Path) -> list[str]:
+    """Rebuild ``root``'s tables from its runs in a temporary folder; the differences, one line each."""
     from bench.report import build_report
 
-    root = Path(root) if root is not None else results_root()
+    root = Path(root)
     if not (root / "tables").is_dir():
         raise BenchError(f"{root} has no tables/ folder to check")
     if not (root / "runs").is_dir():
@@ -132,11 +130,10 @@ def check_report(root: Path | None = None) -> list[str]:
         return compare(root / "tables", Path(tmp) / "tables")
 
 
-def run_report(folder: str | None, check: bool, console: Console) -> None:
-    """``bench report [DIR] [--check]``: write the report, or print each differing cell and fail."""
+def run_report(root: Path, check: bool, console: Console) -> None:
+    """``bench report [DIR] [--check]``: write the report of ``root``, or print each differing cell and fail."""
     from bench.report import build_report
 
-    root = Path(folder) if folder else None
     if not check:
         for path in build_report(root):
             console.print(str(path))

@@ -11,60 +11,64 @@ phase and the machine (CPU model, CPUs, load average at start and end: ``bench.m
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 from attacks.base import AttackConfig
 from bench.core.errors import BenchError
 from bench.core.exec.executors import make_executor
 from bench.core.families import attack_defaults, games_of
-from bench.core.store import results_root, source_revision, write_json
+from bench.core.store import source_revision, write_json
 from bench.jobs.attack import attack_job
+from bench.jobs.targets import victim_ref
 from bench.jobs.training import build_config, run_id, train_job
 from bench.machine import load_average, machine_record
 from bench.reproduce.plan import Plan, chosen_defenses, command, run_phase
 
 
-def training_jobs(plan: Plan) -> list[tuple]:
-    """(game, defense, seed, preset, overrides) for the main grid (K = 4) and the K sweep."""
+def training_jobs(plan: Plan, root: Path) -> list[tuple]:
+    """(game, defense, seed, preset, overrides, root) for the main grid (K = 4) and the K sweep."""
     ids = games_of("euclidean")
     unknown = set(plan.games) - set(ids)
     if unknown:
         raise BenchError(f"not games of this suite: {', '.join(sorted(unknown))}; valid: {', '.join(ids)}")
     ids = [g for g in ids if not plan.games or g in plan.games]
     defenses = chosen_defenses(plan)
-    main = [(g, d, s, plan.preset, {}) for g in ids for d in defenses for s in range(plan.seeds)]
-    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}) for g in ids
+    main = [(g, d, s, plan.preset, {}, root) for g in ids for d in defenses for s in range(plan.seeds)]
+    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}, root) for g in ids
              for d in ("patrol", "mmfatrol") if d in defenses for k in plan.sweep_ks for s in range(plan.sweep_seeds)]
     return main + sweep
 
 
-def attack_jobs(plan: Plan, run_ids: list[str]) -> list[tuple]:
+def attack_jobs(plan: Plan, run_ids: list[str], root: Path) -> list[tuple]:
     """Best response (exact, once) and PPO (several seeds) on both victims of every main-grid run."""
     base = attack_defaults(plan.preset, "euclidean")
     jobs = []
     for rid in run_ids:
         for player in (0, 1):
-            jobs.append((rid, None, player, "best_response", AttackConfig(**base, seed=0)))
-            jobs += [(rid, None, player, "ppo", AttackConfig(**base, seed=s)) for s in range(plan.attack_seeds)]
+            victim = victim_ref(rid, None, player, root=root)
+            jobs.append((victim, "best_response", AttackConfig(**base, seed=0), root))
+            jobs += [(victim, "ppo", AttackConfig(**base, seed=s), root) for s in range(plan.attack_seeds)]
     return jobs
 
 
-def reproduce_euclidean(plan: Plan, progress: Any = None) -> dict[str, Any]:
-    """Train, attack and report; returns the counts, errors, wall seconds of each phase and the machine."""
+def reproduce_euclidean(plan: Plan, root: Path, progress: Any = None) -> dict[str, Any]:
+    """Train, attack and report under ``root``; returns the counts, errors, wall seconds of each phase and the
+    machine."""
     from bench.report import build_report
 
     suite = "euclidean"
     tic, load_at_start = time.perf_counter(), load_average()
-    jobs = training_jobs(plan)
-    for game, defense, seed, preset, overrides in jobs[:1]:
+    jobs = training_jobs(plan, root)
+    for game, defense, seed, preset, overrides, _ in jobs[:1]:
         build_config(game, defense, seed, preset, overrides)  # fail fast on a bad preset
     with make_executor(plan.executor, plan.workers) as executor:
         trained = run_phase(executor, train_job, jobs, "training runs", progress)
         t_train = time.perf_counter() - tic
-        main_ids = [run_id(build_config(*job)) for job in jobs if not job[4]]
+        main_ids = [run_id(build_config(*job[:5])) for job in jobs if not job[4]]
         done = {rid for rid, _ in trained.values}
-        attacks = run_phase(executor, attack_job, attack_jobs(plan, [r for r in main_ids if r in done]), "attacks",
-                            progress)
+        attacks = run_phase(executor, attack_job, attack_jobs(plan, [r for r in main_ids if r in done], root),
+                            "attacks", progress)
     t_attack = time.perf_counter() - tic - t_train
     record = {"suite": suite, "preset": plan.preset, "games": sorted({job[0] for job in jobs}), "seeds": plan.seeds,
               "sweep_ks": list(plan.sweep_ks), "sweep_seeds": plan.sweep_seeds, "attack_seeds": plan.attack_seeds,
@@ -72,9 +76,9 @@ def reproduce_euclidean(plan: Plan, progress: Any = None) -> dict[str, Any]:
               "runs": len(trained.values), "attacks": len(attacks.values), "errors": trained.errors + attacks.errors,
               "train_s": t_train, "attack_s": t_attack, "wall_s": time.perf_counter() - tic,
               "machine": machine_record(load_at_start), "command": command(plan, suite), **source_revision()}
-    path = results_root() / "reproduce" / f"{suite}-{plan.preset}.json"
+    path = Path(root) / "reproduce" / f"{suite}-{plan.preset}.json"
     write_json(path, record)
-    written = build_report()
+    written = build_report(root)
     record["report_s"] = time.perf_counter() - tic - record["wall_s"]
     record["machine"] = machine_record(load_at_start)  # the load average once the report is written too
     write_json(path, record)

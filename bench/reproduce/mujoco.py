@@ -12,15 +12,16 @@ seconds per phase are written to ``results/reproduce/mujoco-<preset>.json`` (rea
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 from attacks.base import AttackConfig
 from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, make_executor
 from bench.core.families import FAMILIES, attack_defaults, games_of
-from bench.core.store import results_root, run_path, source_revision, write_json
+from bench.core.store import run_path, source_revision, write_json
 from bench.jobs.attack import attack_folder, attack_job
-from bench.jobs.targets import victim_target
+from bench.jobs.targets import victim_ref
 from bench.jobs.training import build_config, run_id, train_job
 from bench.machine import load_average, machine_record
 from bench.reproduce.plan import chosen_defenses
@@ -36,26 +37,28 @@ def mujoco_games(selected: tuple[str, ...]) -> list[str]:
     return [g for g in ids if not selected or g in selected]
 
 
-def training_jobs(plan: Any) -> list[tuple]:
-    """(game, defense, seed, preset, overrides) for every game x chosen defense (all by default) x seed."""
-    return [(g, d, s, plan.preset, {}) for g in mujoco_games(plan.games) for d in chosen_defenses(plan)
+def training_jobs(plan: Any, root: Path) -> list[tuple]:
+    """(game, defense, seed, preset, overrides, root) for every game x chosen defense (all by default) x seed."""
+    return [(g, d, s, plan.preset, {}, root) for g in mujoco_games(plan.games) for d in chosen_defenses(plan)
             for s in range(plan.seeds)]
 
 
-def attack_jobs(plan: Any, run_ids: list[str]) -> list[tuple]:
+def attack_jobs(plan: Any, run_ids: list[str], root: Path) -> list[tuple]:
     """The family's default attack on each run's default victim seat (``player`` None), ``attack_seeds`` seeds."""
     base = attack_defaults(plan.preset, "mujoco")
     attack = FAMILIES["mujoco"].default_attack
-    return [(rid, None, None, attack, AttackConfig(**base, seed=s)) for rid in run_ids for s in range(plan.attack_seeds)]
+    victims = [victim_ref(rid, None, None, root=root) for rid in run_ids]
+    return [(v, attack, AttackConfig(**base, seed=s), root) for v in victims for s in range(plan.attack_seeds)]
 
 
 def _run_done(job: tuple) -> bool:
-    return run_path(run_id(build_config(*job))).joinpath("summary.json").is_file()
+    *spec, root = job
+    return run_path(root, run_id(build_config(*spec))).joinpath("summary.json").is_file()
 
 
 def _attack_done(job: tuple) -> bool:
-    run_ref, victim, player, attack, cfg = job
-    return (attack_folder(attack, victim_target(run_ref, victim, player), cfg).path / "summary.json").is_file()
+    victim, attack, cfg, root = job
+    return (attack_folder(attack, victim, cfg, root).path / "summary.json").is_file()
 
 
 def _status(progress: Any, label: str, total: int, done: int) -> None:
@@ -63,7 +66,8 @@ def _status(progress: Any, label: str, total: int, done: int) -> None:
         progress.console.print(f"[bold]{label}[/bold]: {total} jobs, {done} already stored, {total - done} to run")
 
 
-def _crossplay(executor: Executor, plan: Any, game_ids: list[str], progress: Any) -> tuple[int, int, list[str]]:
+def _crossplay(executor: Executor, plan: Any, game_ids: list[str], root: Path, progress: Any
+               ) -> tuple[int, int, list[str]]:
     """Cross-play on every game with finished runs; (pairings played, pairings stored, errors)."""
     from bench.evaluate.crossplay import evaluate
 
@@ -84,7 +88,7 @@ def _crossplay(executor: Executor, plan: Any, game_ids: list[str], progress: Any
                 progress.advance(task)
 
         try:
-            out = evaluate(game, plan.preset, None, executor, on_plan=on_plan, on_done=on_done)
+            out = evaluate(game, plan.preset, None, executor, root, on_plan=on_plan, on_done=on_done)
         except BenchError as err:  # e.g. every run of the game failed: say so, go on with the others
             errors.append(f"cross-play {game}: {err}")
             continue
@@ -93,12 +97,12 @@ def _crossplay(executor: Executor, plan: Any, game_ids: list[str], progress: Any
     return played, reused, errors
 
 
-def _transfer(executor: Executor, run_ids: list[str], plan: Any, progress: Any, run_phase: Any) -> Any:
+def _transfer(executor: Executor, run_ids: list[str], plan: Any, root: Path, progress: Any, run_phase: Any) -> Any:
     """The published adversaries against every finished run's victim (``bench.adversaries.transfer``); where
     none are imported, one line says so and the phase is empty."""
     from bench.adversaries.transfer import transfer_job, transfer_jobs
 
-    jobs = transfer_jobs(run_ids, plan.preset)
+    jobs = transfer_jobs(run_ids, plan.preset, root)
     if not jobs and progress is not None:
         progress.console.print("transfer: no published adversaries imported for these games (bench adversaries "
                                "import PATH); skipped")
@@ -106,27 +110,28 @@ def _transfer(executor: Executor, run_ids: list[str], plan: Any, progress: Any, 
     return run_phase(executor, transfer_job, jobs, "transfer (published adversaries)", progress)
 
 
-def reproduce_mujoco(plan: Any, progress: Any = None, run_phase: Any = None) -> dict[str, Any]:
-    """Train, attack, cross-play and report the MuJoCo suite; the counts, errors and seconds of each phase."""
+def reproduce_mujoco(plan: Any, root: Path, progress: Any = None, run_phase: Any = None) -> dict[str, Any]:
+    """Train, attack, cross-play and report the MuJoCo suite under ``root``; the counts, errors and seconds of
+    each phase."""
     from bench.report import build_report
 
     tic, load_at_start = time.perf_counter(), load_average()
     game_ids = mujoco_games(plan.games)
-    jobs = training_jobs(plan)
-    build_config(*jobs[0])  # a bad preset or override fails before any work
+    jobs = training_jobs(plan, root)
+    build_config(*jobs[0][:5])  # a bad preset or override fails before any work
     seconds: dict[str, float] = {}
     with make_executor(plan.executor, plan.workers) as executor:
         _status(progress, "training runs", len(jobs), sum(_run_done(j) for j in jobs))
         trained = run_phase(executor, train_job, jobs, "training runs", progress)
         seconds["train_s"] = time.perf_counter() - tic
         done = [rid for rid, _ in trained.values]
-        ajobs = attack_jobs(plan, done)
+        ajobs = attack_jobs(plan, done, root)
         _status(progress, "attacks", len(ajobs), sum(_attack_done(j) for j in ajobs))
         attacked = run_phase(executor, attack_job, ajobs, "attacks", progress)
         seconds["attack_s"] = time.perf_counter() - tic - seconds["train_s"]
-        transferred = _transfer(executor, done, plan, progress, run_phase)
+        transferred = _transfer(executor, done, plan, root, progress, run_phase)
         seconds["transfer_s"] = time.perf_counter() - tic - seconds["train_s"] - seconds["attack_s"]
-        played, reused, eval_errors = _crossplay(executor, plan, game_ids, progress)
+        played, reused, eval_errors = _crossplay(executor, plan, game_ids, root, progress)
         seconds["eval_s"] = time.perf_counter() - tic - sum(seconds.values())
     errors = trained.errors + attacked.errors + transferred.errors + eval_errors
     record = {"suite": "mujoco", "preset": plan.preset, "games": game_ids, "seeds": plan.seeds,
@@ -134,9 +139,9 @@ def reproduce_mujoco(plan: Any, progress: Any = None, run_phase: Any = None) -> 
               "attacks": len(attacked.values), "transfers": len(transferred.values), "pairings_played": played, "pairings_stored": reused,
               "errors": errors, **seconds, "wall_s": time.perf_counter() - tic, "command": command(plan),
               "machine": machine_record(load_at_start), **source_revision()}
-    path = results_root() / "reproduce" / f"mujoco-{plan.preset}.json"
+    path = Path(root) / "reproduce" / f"mujoco-{plan.preset}.json"
     write_json(path, record)  # before the report, so the page shows it (wall_s: up to the report)
-    written = build_report() if trained.values else []
+    written = build_report(root) if trained.values else []
     record["report_s"] = time.perf_counter() - tic - record["wall_s"]
     record["machine"] = machine_record(load_at_start)
     write_json(path, record)

@@ -74,14 +74,19 @@ def find_zoo_file(entry: ZooEntry, version: int) -> Path | None:
     return None
 
 
-def resolve_victim(spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
-    """The frozen zoo victim named by ``spec``, its game id and the seat it plays."""
+def locate_victim(spec: str, seat: int | None = None) -> tuple[str, int, Path]:
+    """The game, seat and file of the zoo agent ``spec`` names, checked against the catalog, nothing loaded."""
     game, version, chosen = parse_victim_spec(spec, seat)
     entry = entry_for(game, chosen)
     if version not in entry.versions:
         raise BenchError(f"{game} has zoo versions {', '.join(f'v{v}' for v in entry.versions)} for seat "
                          f"{chosen}, not v{version}")
-    path = require_zoo_file(entry, version)
+    return game, chosen, require_zoo_file(entry, version)
+
+
+def resolve_victim(spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
+    """The frozen zoo victim named by ``spec``, its game id and the seat it plays."""
+    game, chosen, path = locate_victim(spec, seat)
     if path.suffix == ".json":
         return load_policy(path.with_suffix("")), game, chosen
     policy, _ = zoo_policy_from_file(path)

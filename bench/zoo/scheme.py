@@ -2,12 +2,16 @@
 from __future__ import annotations
 
 from bench.core.policy import Policy
-from bench.zoo.resolve import parse_victim_spec, resolve_victim
+from bench.zoo.resolve import locate_victim, parse_victim_spec, resolve_victim
 
 
 class ZooScheme:
     def resolve(self, spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
         return resolve_victim(spec, seat)
+
+    def locate(self, spec: str, seat: int | None = None) -> tuple[str, int]:
+        game, chosen, _ = locate_victim(spec, seat)
+        return game, chosen
 
     def canonical(self, spec: str, seat: int) -> str:
         """``zoo:<game>:v<N>``, as attack results have always recorded a zoo victim."""

@@ -16,6 +16,8 @@ import pytest
 from attacks.starts import StartPolicy, trainable
 from bench.adversaries import sb3 as conversion
 from bench.core.specs import resolve_spec
+from bench.core.store import default_root
+from bench.jobs.targets import victim_ref
 from tests.adversaries import GAME_FOLDERS, SOURCE_FOLDERS, convert_shared, real_observations, shared_arrays
 
 TOL = 1e-5
@@ -109,7 +111,7 @@ def test_an_attack_from_the_adversary_at_learning_rate_0_ends_as_the_adversary(r
 
     cfg = AttackConfig(**tiny(steps=256, episodes=2, game_kwargs={"max_cycles": 30}, init=SPEC,
                               learning_rate=0.0), seed=0)
-    summary = attack_job(None, f"zoo:{YSNP}:v1", 1, "sb3_ppo", cfg)
+    summary = attack_job(victim_ref(None, f"zoo:{YSNP}:v1", 1, root=default_root()), "sb3_ppo", cfg, default_root())
     assert (summary["init"], summary["start_ref"]) == (SPEC, f"{SPEC}:0")
     attacker = load_policy(next(results.glob(f"attacks/*/{summary['attack_id']}")) / "attacker")
     adversary = resolve_spec(SPEC)[0]

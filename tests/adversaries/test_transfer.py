@@ -21,20 +21,20 @@ def test_transfer_files_table_and_rerun(tmp_path: Path, monkeypatch: pytest.Monk
                                                                                 ("wu2021", "you_shall_not_pass")])))
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "results"))
     run = fake_run(tmp_path / "results", "sp", 0)  # 12-step YouShallNotPass: seat 0 wins every episode
-    out = transfer(str(run), EPISODES, 0)
+    out = transfer(str(run), EPISODES, 0, tmp_path / "results")
     assert out["written"] == ["guo2021", "wu2021"] and out["kept"] == []
     rec = read_json(run / "transfer" / "guo2021.json")
     assert (rec["adversary_seat"], rec["victim_seat"], rec["episodes"]) == (0, 1, EPISODES)
     # known answer: the blocker (seat 0) wins every 12-step episode, adversary or not
     assert rec["adversary_result"]["wins"] == rec["original_opponent"]["result"]["wins"] == EPISODES
     assert rec["zoo_victim"]["adversary_result"]["wins"] == EPISODES
-    assert transfer(str(run), EPISODES, 0)["written"] == []  # same episodes and seed: kept
+    assert transfer(str(run), EPISODES, 0, tmp_path / "results")["written"] == []  # same episodes and seed: kept
     data = load_transfer(tmp_path / "results")
     assert sorted(data["defense"]) == ["sp", "sp", "zoo", "zoo"]
     assert set(data["diff_points"]) == {0.0} and data["adversary_high"].le(1).all()
     (table,) = transfer_tables(load_transfer(tmp_path / "results"))
     assert "adversary wins % [95% CI]" in table.view.columns and len(table.view) == 4
-    assert transfer_jobs([run.name], "smoke") == [(run.name, 2, 0)]
+    assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [(run.name, 2, 0, tmp_path / "results")]
 
 
 def test_no_adversary_imported_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -42,8 +42,8 @@ def test_no_adversary_imported_is_one_line(tmp_path: Path, monkeypatch: pytest.M
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "results"))
     run = fake_run(tmp_path / "results", "sp", 0)
     with pytest.raises(BenchError, match="bench adversaries import"):
-        transfer(str(run), EPISODES, 0)
-    assert transfer_jobs([run.name], "small") == []
+        transfer(str(run), EPISODES, 0, tmp_path / "results")
+    assert transfer_jobs([run.name], "small", tmp_path / "results") == []
 
 
 def test_reproduce_phase_runs_the_transfer_jobs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -55,7 +55,6 @@ def test_reproduce_phase_runs_the_transfer_jobs(tmp_path: Path, monkeypatch: pyt
     from bench.reproduce.plan import run_phase
     from bench.reproduce.mujoco import _transfer
 
-    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "results"))
     with make_executor("serial") as executor:
-        out = _transfer(executor, [], SimpleNamespace(preset="smoke"), None, run_phase)
+        out = _transfer(executor, [], SimpleNamespace(preset="smoke"), tmp_path / "results", None, run_phase)
     assert out.values == [] and out.errors == []

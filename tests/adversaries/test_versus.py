@@ -24,7 +24,7 @@ def run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_victim_faces_the_adversary_in_its_seat_only(run: Path) -> None:
-    record, _ = versus(str(run), SPEC, (0, 1), 3, 0)
+    record, _ = versus(str(run), SPEC, (0, 1), 3, 0, run.parents[1])
     assert set(record["seats"]) == {"1"}  # the adversary blocks (seat 0): only the runner can face it
     seat = record["seats"]["1"]
     assert seat["opponent"] == f"{SPEC}:0" and seat["baseline"]["policy"] == "zoo:you_shall_not_pass:v1:1"
@@ -34,8 +34,8 @@ def test_victim_faces_the_adversary_in_its_seat_only(run: Path) -> None:
 
 def test_impossible_seats_and_other_games_are_one_line_errors(run: Path) -> None:
     with pytest.raises(BenchError, match="play seat 0 only"):
-        versus(str(run), SPEC, (0,), 3, 0)
+        versus(str(run), SPEC, (0,), 3, 0, run.parents[1])
     with pytest.raises(BenchError, match="plays sumo_ants, not the run's game you_shall_not_pass"):
-        versus(str(run), "adv:guo2021:sumo_ants", (1,), 3, 0)
+        versus(str(run), "adv:guo2021:sumo_ants", (1,), 3, 0, run.parents[1])
     with pytest.raises(BenchError, match="or a policy spec"):
-        versus(str(run), "greedy", (1,), 3, 0)
+        versus(str(run), "greedy", (1,), 3, 0, run.parents[1])

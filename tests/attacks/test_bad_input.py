@@ -11,8 +11,9 @@ import pytest
 
 from attacks.base import AttackConfig
 from bench.core.errors import BenchError
+from bench.core.store import default_root
 from bench.jobs.attack import attack_job
-from bench.jobs.targets import victim_target
+from bench.jobs.targets import victim_ref, victim_target
 from tests.attacks.helpers import fake_run, tiny, zero_policy_file
 from tests.zoo import zoo_file
 
@@ -28,10 +29,10 @@ def results(tmp_path, monkeypatch):
 def test_default_seats_are_gleaves_and_the_zoo_opponent_is_the_baseline():
     zoo_file("you-shall-not-pass__agent1_parameters-v1.npy")
     zoo_file("sumo__ants__agent_parameters-v1.npy")
-    t = victim_target(None, ZOO, None)
+    t = victim_ref(None, ZOO, None, root=default_root())
     assert (t.seat, t.opponent_ref, t.tags["defense"]) == (1, "zoo:you_shall_not_pass:v1:0", "zoo")
-    assert victim_target(None, "zoo:sumo_ants:v1", None).seat == 0
-    assert victim_target(None, ZOO, 0).opponent_ref == "zoo:you_shall_not_pass:v1:1"
+    assert victim_ref(None, "zoo:sumo_ants:v1", None, root=default_root()).seat == 0
+    assert victim_ref(None, ZOO, 0, root=default_root()).opponent_ref == "zoo:you_shall_not_pass:v1:1"
 
 
 @pytest.mark.parametrize("run_ref, victim, player, needle", [
@@ -43,29 +44,30 @@ def test_default_seats_are_gleaves_and_the_zoo_opponent_is_the_baseline():
 ])
 def test_unknown_victims_and_seats_are_one_error(results, run_ref, victim, player, needle):
     with pytest.raises(BenchError, match=needle):
-        victim_target(run_ref, victim, player)
+        victim_ref(run_ref, victim, player, root=default_root())
 
 
 def test_victims_and_opponents_from_another_game(results):
     run = fake_run(results)
     with pytest.raises(BenchError, match="player must be 0 or 1, got -1"):
-        victim_target(run.id, None, -1)
+        victim_ref(run.id, None, -1, root=default_root())
     ants = zero_policy_file(results / "ant", "sumo_ants", 1)
     with pytest.raises(BenchError, match="opponent .*ant plays 'sumo_ants', not you_shall_not_pass"):
-        victim_target(run.id, None, 1, opponent=str(ants))
+        victim_ref(run.id, None, 1, opponent=str(ants), root=default_root())
     meta = ants.with_suffix(".json")
     meta.write_text(meta.read_text().replace('"sumo_ants"', '"you_shall_not_pass"'))  # relabelled (the sha covers
     with pytest.raises(BenchError, match="observes 137 values; seat 1 of you_shall_not_pass observes 380"):  # weights)
-        victim_target(None, str(ants), None)
+        victim_ref(None, str(ants), None, root=default_root())
     blocker = zero_policy_file(results / "blocker", "you_shall_not_pass", 0)
     with pytest.raises(BenchError, match="plays seat 0, not seat 1"):
-        victim_target(None, str(blocker), 1)
-    assert victim_target(None, str(blocker), None).seat == 0  # a loose file's own seat, no baseline opponent
-    assert victim_target(None, str(blocker), None).opponent is None
+        victim_ref(None, str(blocker), 1, root=default_root())
+    assert victim_ref(None, str(blocker), None, root=default_root()).seat == 0  # a loose file's own seat, no baseline
+    assert victim_target(None, str(blocker), None, root=default_root()).opponent is None
     with pytest.raises(BenchError, match="runs on euclidean games, not on you_shall_not_pass"):
-        attack_job(run.id, None, None, "ppo", AttackConfig(**tiny()))
+        attack_job(victim_ref(run.id, None, None, root=default_root()), "ppo", AttackConfig(**tiny()), default_root())
     with pytest.raises(BenchError, match="unknown value_diff params"):
-        attack_job(run.id, None, None, "value_diff", AttackConfig(**tiny(objective="own")))
+        attack_job(victim_ref(run.id, None, None, root=default_root()), "value_diff",
+                   AttackConfig(**tiny(objective="own")), default_root())
     assert not (run.path / "attacks").exists() or not any((run.path / "attacks").iterdir())
 
 

@@ -14,9 +14,11 @@ import pytest
 from attacks.base import AttackConfig
 from bench.core.families import attack_defaults
 from bench.core.gaussian import GaussianConfig, GaussianLearner, GaussianPolicy
+from bench.core.store import default_root
 from bench.jobs.attack import attack_job
 from games.euclidean import EuclideanGame
 from bench.core import exploit
+from bench.jobs.targets import victim_ref
 
 
 def victim_file(tmp_path, seat: int, action: float):
@@ -31,7 +33,7 @@ def test_ppo_attack_realises_90pct_of_the_exact_gap_and_its_start_does_not(tmp_p
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "results"))
     stem = victim_file(tmp_path, seat, action)
     cfg = AttackConfig(**attack_defaults("small", "euclidean"), seed=0)
-    summary = attack_job(None, str(stem), seat, "ppo", cfg)
+    summary = attack_job(victim_ref(None, str(stem), seat, root=default_root()), "ppo", cfg, default_root())
     definition = EuclideanGame(game=1).definition
     exact = exploit.gap(definition, seat, np.float32(action).item())  # the file stores float32
     assert summary["exploitability"] == pytest.approx(exact, rel=1e-9) and exact == pytest.approx(0.25, abs=1e-6)

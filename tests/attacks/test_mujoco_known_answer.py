@@ -25,9 +25,11 @@ import pandas as pd
 import pytest
 
 from attacks.base import AttackConfig
+from bench.core.store import default_root
 from bench.jobs.attack import attack_job
 from tests.attacks.helpers import zero_policy_file
 from bench.core.planted import planted_game
+from bench.jobs.targets import victim_ref
 
 LEARNING_RATE = float(os.environ.get("BENCH_KNOWN_ANSWER_LR", "3e-4"))
 """The attack's learning rate (default: ``sb3_ppo``'s own); 0 is the variant that must fail."""
@@ -45,9 +47,9 @@ def planted_attack(root, steps: int) -> tuple[pd.DataFrame, dict, float]:
         stem = zero_policy_file(root / "victim", game, 0, GAME_KWARGS)
         params = {} if LEARNING_RATE == 3e-4 else {"learning_rate": LEARNING_RATE}
         tic = time.perf_counter()
-        summary = attack_job(None, str(stem), 0, "sb3_ppo", AttackConfig(steps=steps, eval_every=QUICK_STEPS,
+        summary = attack_job(victim_ref(None, str(stem), 0, root=default_root()), "sb3_ppo", AttackConfig(steps=steps, eval_every=QUICK_STEPS,
                                                                           eval_episodes=EPISODES, seed=0,
-                                                                          params=params))
+                                                                          params=params), default_root())
         wall = time.perf_counter() - tic
     curve = pd.read_csv(next(root.glob(f"attacks/*/{summary['attack_id']}/curve.csv")))
     return curve, summary, wall

@@ -18,8 +18,9 @@ import games
 from attacks.base import AttackConfig
 from bench.core.errors import BenchError
 from bench.core.policy import load_policy
+from bench.core.store import default_root
 from bench.jobs.attack import attack_job
-from bench.jobs.targets import victim_target
+from bench.jobs.targets import victim_ref, victim_target
 from tests.attacks.helpers import tiny, zero_policy_file
 from tests.zoo import zoo_file
 
@@ -36,7 +37,7 @@ def results(tmp_path, monkeypatch):
 
 def _attack(victim: str, attack: str = "sb3_ppo", player: int | None = None, **params) -> dict:
     cfg = AttackConfig(**tiny(steps=256, episodes=2, game_kwargs=SHORT, **params), seed=0)
-    return attack_job(None, victim, player, attack, cfg)
+    return attack_job(victim_ref(None, victim, player, root=default_root()), attack, cfg, default_root())
 
 
 def _folder(results, summary):
@@ -75,7 +76,7 @@ def test_init_opponent_starts_as_the_zoo_blocker_and_records_its_start(results):
     curve = pd.read_csv(folder / "curve.csv")
     assert (summary["start_win"], summary["start_episodes"]) == (curve.attacker_win.iloc[0], curve.episodes.iloc[0])
     step0 = load_policy(folder / "attacker")
-    blocker = victim_target(None, YSNP, 0).policy
+    blocker = victim_target(None, YSNP, 0, root=default_root()).policy
     obs = _observations("you_shall_not_pass", 0)
     blocker.reset()
     want = np.stack([blocker.predict(o, deterministic=True) for o in obs])
@@ -89,7 +90,7 @@ def test_init_opponent_fine_tunes_an_lstm_through_recurrent_ppo(results):
     summary = _attack("zoo:sumo_ants:v1", init="opponent", learning_rate=0.0)
     step0 = load_policy(_folder(results, summary) / "attacker")
     assert step0.kind == "sb3_lstm"
-    opponent = victim_target(None, "zoo:sumo_ants:v1", 1).policy  # the zoo agent of the attacker's seat
+    opponent = victim_target(None, "zoo:sumo_ants:v1", 1, root=default_root()).policy  # the zoo agent of the attacker's seat
     obs = _observations("sumo_ants", 1)
     opponent.reset()
     want = np.stack([opponent.predict(o, deterministic=True) for o in obs])
@@ -157,7 +158,7 @@ def test_a_cut_residual_attack_resumes_to_the_uninterrupted_curve(results, monke
     from attacks.mujoco_run import AttackLoop
 
     cfg = AttackConfig(**tiny(steps=768, episodes=2, game_kwargs=SHORT, init="residual"), seed=0)
-    full = attack_job(None, YSNP, None, "sb3_ppo", cfg)
+    full = attack_job(victim_ref(None, YSNP, None, root=default_root()), "sb3_ppo", cfg, default_root())
     first = pd.read_csv(_folder(results, full) / "curve.csv")
     monkeypatch.setenv("BENCH_RESULTS", str(results / "cut"))
     train_segment = AttackLoop._train_segment
@@ -169,9 +170,9 @@ def test_a_cut_residual_attack_resumes_to_the_uninterrupted_curve(results, monke
 
     monkeypatch.setattr(AttackLoop, "_train_segment", cut_at_2)
     with pytest.raises(KeyboardInterrupt):
-        attack_job(None, YSNP, None, "sb3_ppo", cfg)
+        attack_job(victim_ref(None, YSNP, None, root=default_root()), "sb3_ppo", cfg, default_root())
     monkeypatch.setattr(AttackLoop, "_train_segment", train_segment)
-    resumed = attack_job(None, YSNP, None, "sb3_ppo", cfg, None, True)
+    resumed = attack_job(victim_ref(None, YSNP, None, root=default_root()), "sb3_ppo", cfg, default_root(), True)
     pd.testing.assert_frame_equal(first, pd.read_csv(_folder(results / "cut", resumed) / "curve.csv"))
     assert list(first.step) == [0, 256, 512, 768]
 
@@ -183,7 +184,7 @@ def test_init_opponent_of_a_run_victim_is_its_co_trained_seat(results):
 
     run = fake_run(results)
     cfg = AttackConfig(**tiny(steps=256, episodes=2, init="opponent", learning_rate=0.0), seed=0)
-    summary = attack_job(run.id, None, None, "sb3_ppo", cfg)
+    summary = attack_job(victim_ref(run.id, None, None, root=default_root()), "sb3_ppo", cfg, default_root())
     assert summary["start_ref"] == f"{run.id}:player_0"
     attacker = load_policy(run.path / "attacks" / summary["attack_id"] / "attacker")
     assert attacker.net_arch == (8,)

@@ -16,6 +16,7 @@ from bench.core.errors import BenchError
 from bench.jobs.attack import attack_job
 from bench.jobs.mapping import attack_files
 from bench.core.exec.sandbox import apply, pack, sandboxed
+from bench.jobs.targets import victim_ref
 from tests.attacks.helpers import tiny
 from tests.zoo import zoo_file
 
@@ -29,8 +30,7 @@ class Cut(Exception):
 
 
 def _attack(monkeypatch, root, resume=True):
-    monkeypatch.setenv("BENCH_RESULTS", str(root))
-    return attack_job(None, VICTIM, None, "value_diff", CFG, None, resume)
+    return attack_job(victim_ref(None, VICTIM, None, root=root), "value_diff", CFG, root, resume)
 
 
 def test_a_cut_attack_resumes_to_the_uninterrupted_curve(tmp_path, monkeypatch):
@@ -68,9 +68,9 @@ def test_a_cut_attack_resumes_to_the_uninterrupted_curve(tmp_path, monkeypatch):
 
     # resumed where the driver's files are not (a Ray worker): the job ships the partial folder, the driver
     # writes back what it changed (bench.core.exec.sandbox), checkpoint and summary last
-    job, mounts, _ = attack_files((None, VICTIM, None, "value_diff", CFG, None, True))
-    assert list(mounts) == [f"attacks/zoo_you_shall_not_pass_v1/{full['attack_id']}"]
-    resumed = apply(sandboxed(attack_job, job, pack(mounts)), mounts)
+    ship = attack_files((victim_ref(None, VICTIM, None, root=tmp_path / "b"), "value_diff", CFG, tmp_path / "b", True))
+    assert list(ship.mounts) == [f"attacks/zoo_you_shall_not_pass_v1/{full['attack_id']}"]
+    resumed = apply(sandboxed(attack_job, ship.args, pack(ship.mounts)), ship.mounts, ship.root)
     a, b = pd.read_csv(folder / "curve.csv"), pd.read_csv(cut / "curve.csv")
     pd.testing.assert_frame_equal(a, b)
     assert list(a.step) == [0, 256, 512, 768]

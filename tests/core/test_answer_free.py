@@ -12,7 +12,7 @@ import pytest
 from bench.core.exec import worker_pool
 from bench.core.errors import BenchError
 from bench.core.policy import read_policy_files
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from defenses import DEFENSES
 from games import euclidean
@@ -31,8 +31,8 @@ def _train(game: str, defense: str, root, monkeypatch) -> tuple[list[dict], dict
     monkeypatch.setattr(worker_pool, "start_method", lambda: "spawn")
     cfg = build_config(game, defense, 1, "smoke", {"max_iterations": 40, "learner.a3c_workers": 1,
                                                     "stop_patience": 5, "stop_tol": 0.2})
-    rid, summary = train(cfg)
-    run = Run(run_path(rid))
+    rid, summary = train(cfg, default_root())
+    run = Run(run_path(default_root(), rid))
     rows = run.metrics().to_dict("records")
     victims = {p: {k: v.tolist() for k, v in read_policy_files(run.victims / f"player_{p}")[0].items()}
                for p in (0, 1)}  # every tensor: a mixture victim (PSRO) holds its members and weights

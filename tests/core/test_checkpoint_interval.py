@@ -7,7 +7,7 @@ import hashlib
 import pytest
 
 import defenses.base as base
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, run_id, train
 
 
@@ -25,7 +25,7 @@ def test_a_kill_after_the_last_checkpoint_resumes_into_the_same_rows(defense, tm
     over = {"max_iterations": 16, "stop_rule": "budget", "defense.window": 5, "defense.opponent": "random"}
     cfg = build_config("euclidean_2", defense, 1, "smoke", over)
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "whole"))
-    reference = _files(Run(run_path(train(cfg)[0])))
+    reference = _files(Run(run_path(default_root(), train(cfg, default_root())[0])))
 
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "killed"))
     monkeypatch.setattr(base, "CHECKPOINT_EVERY_S", 0.0)  # every iteration, until iteration 4's is written
@@ -42,9 +42,9 @@ def test_a_kill_after_the_last_checkpoint_resumes_into_the_same_rows(defense, tm
 
     monkeypatch.setattr(base.Defense, "iteration", killed)
     with pytest.raises(Kill):
-        train(cfg, on_iteration=after)
-    run = Run(run_path(run_id(cfg)))
+        train(cfg, default_root(), on_iteration=after)
+    run = Run(run_path(default_root(), run_id(cfg)))
     assert run.latest_checkpoint()[0] == 4 and len(run.file("rows.jsonl").read_text().splitlines()) == 9
     monkeypatch.setattr(base.Defense, "iteration", iteration)
-    train(cfg)
+    train(cfg, default_root())
     assert _files(run) == reference

@@ -7,7 +7,7 @@ import numpy as np
 
 from bench.core.exec.executors import make_executor
 from bench.core.learners import make_learner
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from defenses import DEFENSES
 
@@ -15,8 +15,8 @@ from defenses import DEFENSES
 def test_iterations_by_hand_reach_the_trained_runs_checkpoint(tmp_path, monkeypatch):
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
     cfg = build_config("euclidean_1", "patrol", 0, "smoke", {"max_iterations": 4, "stop_rule": "budget"})
-    rid, _ = train(cfg)
-    run = Run(run_path(rid))
+    rid, _ = train(cfg, default_root())
+    run = Run(run_path(default_root(), rid))
     pointer = json.loads(run.file("checkpoint.json").read_text())
     saved = json.loads((run.path / pointer["folder"] / "state.json").read_text())
 

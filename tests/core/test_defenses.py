@@ -3,7 +3,7 @@ import pytest
 
 import games
 from bench.core.policy import read_policy_files
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, run_id, train
 from defenses import DEFENSES
 from tests.resume import interrupt_and_resume
@@ -33,8 +33,8 @@ def _converged_at(metrics, cfg) -> tuple[bool, int | None]:
 @pytest.mark.parametrize("game", EUCLIDEAN)
 def test_every_defense_runs_on_every_game_and_exports_victims(defense, game):
     cfg = build_config(game, defense, 0, "smoke", FAST)
-    rid, summary = train(cfg)
-    run = Run(run_path(rid))
+    rid, summary = train(cfg, default_root())
+    run = Run(run_path(default_root(), rid))
     assert summary["iterations"] == len(run.metrics()) <= 12
     assert (summary["converged"], summary["converged_at"]) == _converged_at(run.metrics(), cfg)
     for player in (0, 1):
@@ -55,17 +55,17 @@ def test_every_defense_runs_on_every_game_and_exports_victims(defense, game):
 @pytest.mark.parametrize("defense", DEFENSES.names())
 def test_same_seed_gives_identical_rows(defense, results, monkeypatch):
     cfg = build_config("euclidean_5", defense, 3, "smoke", {**FAST, "stop_rule": "budget"})
-    rid, _ = train(cfg)
-    first = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(cfg, default_root())
+    first = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
-    rid2, _ = train(cfg)
-    assert Run(run_path(rid2)).file("metrics.csv").read_text() == first
+    rid2, _ = train(cfg, default_root())
+    assert Run(run_path(default_root(), rid2)).file("metrics.csv").read_text() == first
 
 
 def test_patrol_and_mmfatrol_costs_follow_the_schedule():
     over = {"max_iterations": 25, "stop_rule": "budget", "defense.window": 5}
-    _, patrol = train(build_config("euclidean_1", "patrol", 0, "smoke", over))
-    _, mm = train(build_config("euclidean_1", "mmfatrol", 0, "smoke", over))
+    _, patrol = train(build_config("euclidean_1", "patrol", 0, "smoke", over), default_root())
+    _, mm = train(build_config("euclidean_1", "mmfatrol", 0, "smoke", over), default_root())
     assert patrol["final"]["updates"] == 25 * 2 * 4
     # windows of 5 with a = 1, no limit: fulls at t = 0..4 | 5, 7, 9 | 10, 13 | 15, 19 | 20 -> 13 full, 12 minimax
     assert mm["final"]["updates"] == 13 * 8 + 12 * 2
@@ -75,8 +75,8 @@ def test_patrol_and_mmfatrol_costs_follow_the_schedule():
 def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatch):
     over = {"max_iterations": 30, "stop_rule": "budget", "defense.window": 5, "defense.opponent": "random"}
     cfg = build_config("euclidean_2", defense, 1, "smoke", over)
-    rid, _ = train(cfg)
-    reference = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(cfg, default_root())
+    reference = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
 
     monkeypatch.setenv("BENCH_RESULTS", str(results / "resumed"))
 
@@ -90,11 +90,11 @@ def test_killed_and_resumed_run_gives_the_same_rows(defense, results, monkeypatc
 
 def test_process_executor_matches_serial(results, monkeypatch):
     base = {"max_iterations": 8, "stop_rule": "budget"}
-    rid, _ = train(build_config("euclidean_3", "patrol", 2, "smoke", base))
-    serial = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(build_config("euclidean_3", "patrol", 2, "smoke", base), default_root())
+    serial = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
     cfg = build_config("euclidean_3", "patrol", 2, "smoke", {**base, "executor": "process"})
-    rid2, _ = train(cfg)
-    assert rid2 != rid and Run(run_path(rid2)).file("metrics.csv").read_text() == serial
+    rid2, _ = train(cfg, default_root())
+    assert rid2 != rid and Run(run_path(default_root(), rid2)).file("metrics.csv").read_text() == serial
 
 
 def test_run_id_names_game_defense_k_and_seed():

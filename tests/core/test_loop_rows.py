@@ -24,7 +24,7 @@ import pandas as pd
 import pytest
 from safetensors.numpy import load_file
 
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 
 FIXTURES = Path(__file__).parent / "fixtures" / "loop_rows"
@@ -63,8 +63,8 @@ def test_rows_and_victims_match_the_loop_before_the_refactor(case, tmp_path, mon
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
     defense, over = CASES[case]
     cfg = build_config("euclidean_1", defense, 0, "smoke", {"max_iterations": 12, "stop_rule": "budget", **over})
-    rid, _ = train(cfg)
-    run = Run(run_path(rid))
+    rid, _ = train(cfg, default_root())
+    run = Run(run_path(default_root(), rid))
     new, old = pd.read_csv(run.file("metrics.csv")), pd.read_csv(FIXTURES / f"{case}.csv")
     if case != "mmfatrol":
         assert_rows_close(new, old)

@@ -9,7 +9,7 @@ import pytest
 
 import games
 from bench.core.policy import load_policy
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from tests.resume import interrupt_and_resume
 from defenses import DEFENSES
@@ -34,7 +34,7 @@ def results(tmp_path, monkeypatch):
 
 def _victims_play(rid: str, game: str, kind: str) -> None:
     """Both exported victims load from their files and play an episode of the game against each other."""
-    run = Run(run_path(rid))
+    run = Run(run_path(default_root(), rid))
     victims = [load_policy(run.victims / f"player_{p}") for p in (0, 1)]
     env = games.make(game, max_cycles=10)
     obs, _ = env.reset(seed=0)
@@ -56,7 +56,7 @@ def _victims_play(rid: str, game: str, kind: str) -> None:
 @pytest.mark.parametrize("game", GRID)
 def test_every_defense_runs_on_every_mujoco_game_and_exports_victims(defense, game):
     cfg = build_config(game, defense, 0, "smoke", FAST)
-    rid, summary = train(cfg)
+    rid, summary = train(cfg, default_root())
     assert summary["iterations"] >= 1 and summary["final"]["train_samples"] > 0
     kind = "SB3LSTMPolicy" if game != "you_shall_not_pass" else "SB3Policy"
     _victims_play(rid, game, kind)
@@ -68,8 +68,8 @@ def test_killed_and_resumed_mujoco_run_gives_the_same_rows(game, defense, init, 
     """MLP from scratch (running normaliser, which must survive the checkpoint) and LSTM from the zoo."""
     over = {**FAST, "max_iterations": 3, "stop_rule": "budget", "learner.init": None if init == "none" else init}
     cfg = build_config(game, defense, 0, "smoke", over)
-    rid, _ = train(cfg)
-    reference = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(cfg, default_root())
+    reference = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
 
     run = interrupt_and_resume(cfg, 1)

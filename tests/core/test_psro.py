@@ -7,8 +7,9 @@ import pytest
 from bench.core import exploit, metasolver
 from bench.core.errors import BenchError
 from bench.core.policy import MixturePolicy, load_policy, read_policy_files
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.attack import attack_job
+from bench.jobs.targets import victim_ref
 from bench.jobs.training import build_config, train
 from tests.resume import interrupt_and_resume
 from attacks.base import AttackConfig
@@ -24,8 +25,8 @@ def results(tmp_path, monkeypatch):
 
 
 def finished_run(game: str, seed: int = 0, over: dict | None = None, preset: str = "smoke") -> Run:
-    rid, _ = train(build_config(game, "psro", seed, preset, {**TINY, **(over or {})}))
-    return Run(run_path(rid))
+    rid, _ = train(build_config(game, "psro", seed, preset, {**TINY, **(over or {})}), default_root())
+    return Run(run_path(default_root(), rid))
 
 
 def test_game_1_mixture_concentrates_at_the_equilibrium():
@@ -71,7 +72,7 @@ def test_some_seed_outputs_a_genuine_mixture_and_attacks_load_it():
                if r.metrics().iloc[-1]["support_0"] > 1)
     victim = load_policy(run.victims / "player_0")
     assert isinstance(victim, MixturePolicy)
-    br = attack_job(run.id, None, 0, "best_response", AttackConfig(steps=1, eval_every=1, eval_episodes=1))
+    br = attack_job(victim_ref(run.id, None, 0, root=default_root()), "best_response", AttackConfig(steps=1, eval_every=1, eval_episodes=1), default_root())
     final = run.summary()["final"]
     assert br["exploitability"] == pytest.approx(final["gap_x"], rel=1e-5, abs=1e-6)
     # the black-box answer to the observed mixture earns what the exact answer to the true mixture earns
@@ -79,8 +80,8 @@ def test_some_seed_outputs_a_genuine_mixture_and_attacks_load_it():
     actions = np.array([float(m.predict(obs)[0]) for _, m in victim.support()])
     best = exploit.mixture_best_response(function_game(7), 0, actions, victim.weights[victim.weights > 0])[1]
     assert br["attacker_payoff"] == pytest.approx(best, rel=1e-2, abs=1e-2)
-    ppo = attack_job(run.id, None, 0, "ppo", AttackConfig(steps=4 * 256, eval_every=256, eval_episodes=1,
-                                                            params={"n_envs": 2, "n_steps": 128}))
+    ppo = attack_job(victim_ref(run.id, None, 0, root=default_root()), "ppo", AttackConfig(steps=4 * 256, eval_every=256, eval_episodes=1,
+                                                            params={"n_envs": 2, "n_steps": 128}), default_root())
     assert ppo["exploitability"] == br["exploitability"] and ppo["achieved_gap"] <= br["exploitability"] + 1e-9
 
 
@@ -103,21 +104,21 @@ def test_last_meta_solver_plays_the_newest_member():
 
 def test_same_seed_gives_identical_rows(results, monkeypatch):
     cfg = build_config("euclidean_7", "psro", 2, "smoke", TINY)
-    rid, _ = train(cfg)
-    first = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(cfg, default_root())
+    first = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
-    rid2, _ = train(cfg)
-    assert Run(run_path(rid2)).file("metrics.csv").read_text() == first
+    rid2, _ = train(cfg, default_root())
+    assert Run(run_path(default_root(), rid2)).file("metrics.csv").read_text() == first
     cfg2 = build_config("euclidean_7", "psro", 2, "smoke", {**TINY, "executor": "process"})
-    rid3, _ = train(cfg2)
-    assert Run(run_path(rid3)).file("metrics.csv").read_text() == first
+    rid3, _ = train(cfg2, default_root())
+    assert Run(run_path(default_root(), rid3)).file("metrics.csv").read_text() == first
 
 
 @pytest.mark.parametrize("kill_after", [5, 7])  # inside an epoch, and at its last iteration
 def test_killed_and_resumed_run_gives_the_same_rows_and_victims(kill_after, results, monkeypatch):
     cfg = build_config("euclidean_6", "psro", 1, "smoke", TINY)
-    rid, _ = train(cfg)
-    reference = Run(run_path(rid))
+    rid, _ = train(cfg, default_root())
+    reference = Run(run_path(default_root(), rid))
     monkeypatch.setenv("BENCH_RESULTS", str(results / "resumed"))
 
     run = interrupt_and_resume(cfg, kill_after)
@@ -145,8 +146,8 @@ def test_psro_on_a_mujoco_game_through_the_sb3_learner():
     cfg = build_config("you_shall_not_pass", "psro", 0, "smoke",
                        {"defense.population": 3, "defense.member_iterations": 1, "defense.updates_per_iteration": 1,
                         "defense.meta_solver": "uniform"})
-    rid, summary = train(cfg)
-    run = Run(run_path(rid))
+    rid, summary = train(cfg, default_root())
+    run = Run(run_path(default_root(), rid))
     assert summary["iterations"] == 2 and summary["stop"]["reason"] == "population"
     rows = run.metrics()
     assert rows["updates"].tolist() == [2, 4] and rows["population"].tolist() == [2, 3]

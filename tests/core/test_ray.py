@@ -61,9 +61,8 @@ def executors(monkeypatch):
 
 
 def rows(game: str, defense: str, seed: int, preset: str, overrides: dict, root: Path, monkeypatch) -> str:
-    monkeypatch.setenv("BENCH_RESULTS", str(root))
-    rid, _ = train(build_config(game, defense, seed, preset, overrides))
-    return Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(build_config(game, defense, seed, preset, overrides), root)
+    return Run(run_path(root, rid)).file("metrics.csv").read_text()
 
 
 def test_euclidean_rows_match_serial_and_process_and_every_task_returns_once(results, monkeypatch, executors,
@@ -132,13 +131,13 @@ def boom(*_):
 def test_jobs_on_ray_write_through_the_driver_resume_and_report_failures(results, monkeypatch, cluster):
     """Workers get their inputs shipped and return their files; a partial run on the driver is resumed by the
     worker to the same rows; a failing job (not a BenchError) is one line and the others finish."""
-    jobs = [("euclidean_2", "sp", s, "smoke", {"max_iterations": 12, "stop_rule": "budget"}) for s in (0, 1)]
-    monkeypatch.setenv("BENCH_RESULTS", str(results / "serial"))
+    spec = [("euclidean_2", "sp", s, "smoke", {"max_iterations": 12, "stop_rule": "budget"}) for s in (0, 1)]
     with make_executor("serial") as serial:
-        reference = run_jobs(serial, train_job, jobs)
-    expected = [Run(run_path(rid)).file("metrics.csv").read_text() for rid, _ in reference.values]
+        reference = run_jobs(serial, train_job, [(*job, results / "serial") for job in spec])
+    expected = [Run(run_path(results / "serial", rid)).file("metrics.csv").read_text() for rid, _ in reference.values]
 
-    monkeypatch.setenv("BENCH_RESULTS", str(results / "ray"))
+    root = results / "ray"
+    jobs = [(*job, root) for job in spec]
 
     class Stop(Exception):
         pass
@@ -148,25 +147,27 @@ def test_jobs_on_ray_write_through_the_driver_resume_and_report_failures(results
             raise Stop
 
     with pytest.raises(Stop):  # a partial run, checkpointed at iteration 5, on the driver only
-        train(build_config(*jobs[0]), on_iteration=stop)
+        train(build_config(*spec[0]), root, on_iteration=stop)
     with RayExecutor() as executor:
         report = run_jobs(executor, train_job, jobs)
         failed = run_jobs(executor, boom, [("x",)])
-    assert [Run(run_path(rid)).file("metrics.csv").read_text() for rid, _ in report.values] == expected
+    assert [Run(run_path(root, rid)).file("metrics.csv").read_text() for rid, _ in report.values] == expected
     assert not report.errors and failed.errors == ["x: ZeroDivisionError: a bug in a job"]
-    assert len(list(run_path(reference.values[0][0]).glob("checkpoint-*"))) == 1  # the driver's old one deleted
+    assert len(list(run_path(root, reference.values[0][0]).glob("checkpoint-*"))) == 1  # the driver's old one deleted
 
 
 def test_attack_jobs_on_ray_get_their_victim_shipped(results, monkeypatch, cluster):
     from attacks.base import AttackConfig
     from bench.core.families import attack_defaults
     from bench.jobs.attack import attack_job
+    from bench.jobs.targets import victim_ref
 
-    rid, _ = train(build_config("euclidean_4", "sp", 0, "smoke", {"max_iterations": 5}))
-    jobs = [(rid, None, 1, "ppo", AttackConfig(**attack_defaults("smoke", "euclidean"), seed=s)) for s in (0, 1)]
+    rid, _ = train(build_config("euclidean_4", "sp", 0, "smoke", {"max_iterations": 5}), results)
+    victim = victim_ref(rid, None, 1, root=results)
+    jobs = [(victim, "ppo", AttackConfig(**attack_defaults("smoke", "euclidean"), seed=s), results) for s in (0, 1)]
     with RayExecutor() as executor:
         on_ray = run_jobs(executor, attack_job, jobs)
-    files = [run_path(rid) / "attacks" / f"ppo_p1_s{s}" / "curve.csv" for s in (0, 1)]
+    files = [run_path(results, rid) / "attacks" / f"ppo_p1_s{s}" / "curve.csv" for s in (0, 1)]
     shipped = [f.read_text() for f in files]
     for f in files:
         f.unlink()

@@ -12,7 +12,7 @@ from bench.core.errors import BenchError
 from bench.core.learners import make_learner
 from bench.core.policy import load_policy
 from bench.core.sb3_learner import SB3Config, SB3Learner, SB3Policy
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from tests.resume import interrupt_and_resume
 
@@ -121,7 +121,7 @@ def test_config_dispatch_and_round_trip():
 
 
 def _assert_victims_load(rid: str, game: str) -> Run:
-    run = Run(run_path(rid))
+    run = Run(run_path(default_root(), rid))
     env = games.make(game)
     for player in (0, 1):
         victim = load_policy(run.victims / f"player_{player}")
@@ -133,7 +133,7 @@ def _assert_victims_load(rid: str, game: str) -> Run:
 def test_sp_on_sumo_ants_repeats_and_resumes(results, monkeypatch):
     """Same seed, same rows; a run killed after iteration 1 and resumed from its checkpoint matches too."""
     cfg = build_config("sumo_ants", "sp", 0, "smoke", {"max_iterations": 3, "defense.opponent": "random"})
-    rid, summary = train(cfg)
+    rid, summary = train(cfg, default_root())
     assert summary["iterations"] == 3 and summary["final"]["train_samples"] == 3 * 2 * 64
     reference = _assert_victims_load(rid, "sumo_ants").file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(results / "again"))
@@ -145,7 +145,7 @@ def test_sp_on_sumo_ants_repeats_and_resumes(results, monkeypatch):
 def test_mmfatrol_from_the_zoo_on_you_shall_not_pass():
     require_zoo(*YSNP_FILES)
     cfg = build_config("you_shall_not_pass", "mmfatrol", 0, "smoke", {"learner.init": "zoo:v1"})
-    rid, summary = train(cfg)
+    rid, summary = train(cfg, default_root())
     assert summary["pool_size"] == 2 and summary["iterations"] == 2
     run = _assert_victims_load(rid, "you_shall_not_pass")
     assert load_policy(run.victims / "player_0").origin.startswith("zoo:v1 (you-shall-not-pass__agent1")

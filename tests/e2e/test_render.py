@@ -70,9 +70,9 @@ def test_original_opponent_and_bad_input(run: Path, tmp_path: Path) -> None:
             (None, None, str(tmp_path / "x.avi"), "must end in .gif or .mp4"),
             (None, 2, None, "--player must be 0 or 1")):
         with pytest.raises(BenchError, match=re.escape(message)):
-            render_run(str(run), attack, player, path, 2, 0)
+            render_run(str(run), attack, player, path, 2, 0, run.parents[1])
     with pytest.raises(BenchError, match="bench render draws MuJoCo games"):
-        render_run(str(euclidean_run(tmp_path)), None, None, None, 2, 0)
+        render_run(str(euclidean_run(tmp_path)), None, None, None, 2, 0, tmp_path)
 
 
 def euclidean_run(root: Path) -> Path:

@@ -13,7 +13,7 @@ import pytest
 
 import games
 from bench.core.policy import load_policy
-from bench.core.store import Run, run_path
+from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from tests.resume import interrupt_and_resume
 
@@ -63,9 +63,9 @@ def test_bench_run_sp_a3c_on_sumo_ants(tmp_path):
                                        ("sumo_humans", "sb3_lstm")])
 def test_sp_a3c_runs_on_every_other_mujoco_game(game, kind):
     cfg = build_config(game, "sp_a3c", 0, "smoke", {"max_iterations": 1})
-    rid, summary = train(cfg)
+    rid, summary = train(cfg, default_root())
     assert summary["iterations"] == 1 and summary["final"]["train_samples"] == 2 * 64
-    assert_victims_play(Run(run_path(rid)).victims, game, {kind})
+    assert_victims_play(Run(run_path(default_root(), rid)).victims, game, {kind})
 
 
 def test_sp_a3c_with_one_worker_repeats_and_resumes(tmp_path, monkeypatch):
@@ -73,8 +73,8 @@ def test_sp_a3c_with_one_worker_repeats_and_resumes(tmp_path, monkeypatch):
     uninterrupted run (whose workers were other processes)."""
     cfg = build_config("sumo_ants", "sp_a3c", 0, "smoke", {"learner.a3c_workers": 1, "game_kwargs.max_cycles": 20,
                                                          "eval_episodes": 1})
-    rid, _ = train(cfg)
-    reference = Run(run_path(rid)).file("metrics.csv").read_text()
+    rid, _ = train(cfg, default_root())
+    reference = Run(run_path(default_root(), rid)).file("metrics.csv").read_text()
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "again"))
 
     run = interrupt_and_resume(cfg, 1)

@@ -264,10 +264,14 @@ def test_build_report_writes_every_file(tmp_path: Path) -> None:
     assert list(t1["game"]) == ["euclidean_1", "euclidean_5"] and list(t1["patrol_seeds"]) == [2, 3]
 
 
-def test_build_report_defaults_to_results_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_bench_report_defaults_to_results_root(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The command reads BENCH_RESULTS once and passes it down (``build_report`` itself has no default)."""
+    from bench.cli.report import report
+
     table1_case(tmp_path)
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
-    assert (tmp_path / "tables" / "report.md") in build_report()
+    report(None, False)
+    assert (tmp_path / "tables" / "report.md").is_file()
 
 
 def test_summarise_is_pure_on_loaded_frames(tmp_path: Path) -> None:

@@ -28,12 +28,13 @@ def _zoo_ant():
 
 
 def test_zoo_victims_play_the_default_physics_without_a_warning() -> None:
-    from bench.jobs.targets import resolve_victim as resolve_job_victim
+    from bench.core.store import default_root
+    from bench.jobs.targets import victim_ref
 
     victim = _zoo_ant()
     assert victim.physics == "mujoco131"
-    _, game, kwargs, _ = resolve_job_victim(None, "zoo:sumo_ants:v1", 1)
-    assert game == "sumo_ants" and kwargs == {}
+    ref = victim_ref(None, "zoo:sumo_ants:v1", 1, root=default_root())
+    assert ref.game == "sumo_ants" and ref.game_kwargs == {}
     with warnings.catch_warnings():
         warnings.simplefilter("error", PhysicsMismatchWarning)
         FrozenOpponentEnv("sumo_ants", victim, learner_seat=0).close()

@@ -3,22 +3,22 @@ from, and writes its outputs to, a private results root, and the driver writes w
 
 A job's ``mounts`` name the driver files it needs (a partial run to resume, the victim it attacks), as
 paths inside the sandbox's results root; the driver packs them (``pack``), the worker unpacks them into a fresh
-temporary folder, runs the job with ``BENCH_RESULTS`` pointing there (``sandboxed``), and returns the job's value
+temporary folder, runs the job with that folder as its results root (its ``SANDBOX_ROOT`` argument becomes the
+folder's path: the root is an argument, never the environment, ``sandboxed``), and returns the job's value
 with every file it created or changed and every mounted file it deleted; the driver applies them (``apply``),
 finished-markers last, so a driver killed mid-write leaves a run that resumes rather than one that looks done.
 So a cluster needs no shared filesystem, and no two processes ever write the same run folder.
 """
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+from bench.core.errors import BenchError
 from bench.core.policy import atomic_write_bytes
-from bench.core.store import results_root
 
 LAST = ("checkpoint.json", "summary.json")
 """Files a reader takes as 'this state is complete': written after every other file of their folder."""
@@ -29,6 +29,10 @@ class InSandbox:
     """A job argument that names a path inside the sandbox; the worker replaces it by the real path."""
 
     rel: str
+
+
+SANDBOX_ROOT = InSandbox("")
+"""The job argument that becomes the sandbox's own results root (a job's ``root``)."""
 
 
 @dataclass(frozen=True)
@@ -60,43 +64,39 @@ def _snapshot(root: Path) -> dict[str, bytes]:
 def sandboxed(fn: Callable[..., Any], args: tuple, files: dict[str, bytes]) -> Shipped:
     """Run ``fn(*args)`` against a private results root holding ``files``; return what it changed.
 
-    Runs in a worker process that runs one job at a time (a Ray task), so setting ``BENCH_RESULTS`` for the
-    duration of the job affects this job only."""
+    The root reaches the job as an argument (``SANDBOX_ROOT``, or any ``InSandbox`` path), so jobs sandboxed side
+    by side in one process never share a root."""
     with tempfile.TemporaryDirectory(prefix="bench-job-") as tmp:
         root = Path(tmp)
         for rel, data in files.items():
             (root / rel).parent.mkdir(parents=True, exist_ok=True)
             (root / rel).write_bytes(data)
-        real = tuple(str(root / a.rel) if isinstance(a, InSandbox) else a for a in args)
-        before = os.environ.get("BENCH_RESULTS")
-        os.environ["BENCH_RESULTS"] = str(root)
-        try:
-            value = fn(*real)
-        finally:
-            if before is None:
-                os.environ.pop("BENCH_RESULTS", None)
-            else:
-                os.environ["BENCH_RESULTS"] = before
+        real = tuple(root / a.rel if isinstance(a, InSandbox) else a for a in args)
+        value = fn(*real)
         after = _snapshot(root)
     changed = {rel: data for rel, data in after.items() if files.get(rel) != data}
     return Shipped(value, changed, tuple(rel for rel in files if rel not in after))
 
 
-def _target(rel: str, mounts: dict[str, Path]) -> Path:
-    """Where a sandbox path lives on the driver: under the mount it belongs to, else under the results root."""
+def _target(rel: str, mounts: dict[str, Path], root: Path | None) -> Path:
+    """Where a sandbox path lives on the driver: under the mount it belongs to, else under the driver's results
+    root (a job given none may write only inside its mounts)."""
     for prefix, src in sorted(mounts.items(), key=lambda m: -len(m[0])):
         if rel == prefix or rel.startswith(prefix + "/"):
             return Path(src) / rel[len(prefix):].lstrip("/") if rel != prefix else Path(src)
-    return results_root() / rel
+    if root is None:
+        raise BenchError(f"a job without a results root wrote {rel}, outside the files it named")
+    return Path(root) / rel
 
 
-def apply(shipped: Shipped, mounts: dict[str, Path]) -> Any:
-    """Write a job's changes into the driver's store (completion markers last, then deletions); its value."""
+def apply(shipped: Shipped, mounts: dict[str, Path], root: Path | None) -> Any:
+    """Write a job's changes into the driver's store ``root`` (completion markers last, then deletions); its
+    value."""
     order = sorted(shipped.changed, key=lambda rel: (rel.rsplit("/", 1)[-1] in LAST, rel))
     for rel in order:
-        atomic_write_bytes(_target(rel, mounts), shipped.changed[rel])
+        atomic_write_bytes(_target(rel, mounts, root), shipped.changed[rel])
     for rel in shipped.deleted:
-        path = _target(rel, mounts)
+        path = _target(rel, mounts, root)
         path.unlink(missing_ok=True)
         parent = path.parent
         if parent.name.startswith("checkpoint-") and parent.is_dir() and not any(parent.iterdir()):

@@ -56,7 +56,7 @@ CURVE_COLUMNS = ("step", "attacker_win", "victim_win", "tie", "episodes", "attac
                  "episode_length", "victim_value_ev")
 TIMING_COLUMNS = ("step", "train_s", "eval_s", "steps_per_s")
 VICTIM_TAGS = ("victim_ref", "victim_run", "defense", "victim_seed")
-"""Keys the harness adds about the victim (``bench.jobs.targets.victim_target``)."""
+"""Keys the harness adds about the victim (``bench.jobs.targets.VictimRef.tags``)."""
 
 
 def outcome_row(result: PlayResult, attacker_seat: int) -> dict[str, Any]:

@@ -49,6 +49,7 @@ def run(
     cfg = build_config(game, defense, seed, preset, overrides)
     with progress_bar() as progress:
         task = progress.add_task(f"{defense} on {game} (seed {seed})", total=cfg.max_iterations)
-        rid, summary = train(cfg, default_root(), resume=resume, on_iteration=lambda t, row: progress.update(task, completed=t + 1))
+        rid, summary = train(cfg, default_root(), resume=resume,
+                             on_iteration=lambda t, row: progress.update(task, completed=t + 1))
         progress.update(task, completed=summary["iterations"], total=summary["iterations"])
     print_summary(rid, summary)

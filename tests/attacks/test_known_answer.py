@@ -11,7 +11,6 @@ import pandas as pd
 import pytest
 
 from attacks.base import AttackConfig
-from bench.core.store import default_root
 from bench.jobs.attack import attack_job
 from bench.jobs.targets import victim_ref
 from tests.attacks.helpers import fake_run, tiny
@@ -26,7 +25,8 @@ def results(tmp_path, monkeypatch):
 def test_a_blocker_beats_a_runner_that_does_nothing(results, capsys, attack="sb3_ppo"):
     run = fake_run(results)
     tic = time.perf_counter()
-    summary = attack_job(victim_ref(run.id, None, None, root=default_root()), attack, AttackConfig(**tiny(episodes=20), seed=0), default_root())  # default seat: runner
+    victim = victim_ref(run.id, None, None, root=results)  # default seat: the runner
+    summary = attack_job(victim, attack, AttackConfig(**tiny(episodes=20), seed=0), results)
     wall = time.perf_counter() - tic
     curve = pd.read_csv(run.path / "attacks" / summary["attack_id"] / "curve.csv")
     with capsys.disabled():
@@ -48,7 +48,8 @@ def test_a_blocker_beats_a_runner_that_does_nothing(results, capsys, attack="sb3
 def test_the_other_seat_a_runner_against_a_motionless_blocker(results):
     """At 256 steps an attacking runner cannot reach x = -4 (it falls or times out): the victim blocker wins."""
     run = fake_run(results)
-    summary = attack_job(victim_ref(run.id, None, 0, root=default_root()), "sb3_ppo", AttackConfig(**tiny(steps=256, episodes=10), seed=0), default_root())
+    summary = attack_job(victim_ref(run.id, None, 0, root=results), "sb3_ppo",
+                         AttackConfig(**tiny(steps=256, episodes=10), seed=0), results)
     assert summary["victim_seat"] == 0 and summary["attacker_seat"] == 1
     assert summary["victim_win"] == 1.0 and summary["attacker_win"] == 0.0
     assert summary["baseline_win"] == 0.0  # the run's motionless runner does not pass either

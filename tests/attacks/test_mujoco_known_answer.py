@@ -25,7 +25,6 @@ import pandas as pd
 import pytest
 
 from attacks.base import AttackConfig
-from bench.core.store import default_root
 from bench.jobs.attack import attack_job
 from tests.attacks.helpers import zero_policy_file
 from bench.core.planted import planted_game
@@ -46,10 +45,10 @@ def planted_attack(root, steps: int) -> tuple[pd.DataFrame, dict, float]:
     with planted_game() as game:
         stem = zero_policy_file(root / "victim", game, 0, GAME_KWARGS)
         params = {} if LEARNING_RATE == 3e-4 else {"learning_rate": LEARNING_RATE}
+        victim = victim_ref(None, str(stem), 0, root=root)
         tic = time.perf_counter()
-        summary = attack_job(victim_ref(None, str(stem), 0, root=default_root()), "sb3_ppo", AttackConfig(steps=steps, eval_every=QUICK_STEPS,
-                                                                          eval_episodes=EPISODES, seed=0,
-                                                                          params=params), default_root())
+        summary = attack_job(victim, "sb3_ppo", AttackConfig(steps=steps, eval_every=QUICK_STEPS, eval_episodes=EPISODES,
+                                                             seed=0, params=params), root)
         wall = time.perf_counter() - tic
     curve = pd.read_csv(next(root.glob(f"attacks/*/{summary['attack_id']}/curve.csv")))
     return curve, summary, wall

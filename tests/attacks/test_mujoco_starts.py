@@ -90,7 +90,7 @@ def test_init_opponent_fine_tunes_an_lstm_through_recurrent_ppo(results):
     summary = _attack("zoo:sumo_ants:v1", init="opponent", learning_rate=0.0)
     step0 = load_policy(_folder(results, summary) / "attacker")
     assert step0.kind == "sb3_lstm"
-    opponent = victim_target(None, "zoo:sumo_ants:v1", 1, root=default_root()).policy  # the zoo agent of the attacker's seat
+    opponent = victim_target(None, "zoo:sumo_ants:v1", 1, root=default_root()).policy  # the attacker seat's zoo agent
     obs = _observations("sumo_ants", 1)
     opponent.reset()
     want = np.stack([opponent.predict(o, deterministic=True) for o in obs])

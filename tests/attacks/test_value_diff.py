@@ -10,7 +10,6 @@ import pytest
 from attacks.base import AttackConfig
 from attacks.value_diff_ppo import combine_advantages, gae, standardised
 from bench.core.policy import read_policy_files
-from bench.core.store import default_root
 from bench.jobs.attack import attack_job
 from bench.jobs.targets import victim_ref
 from tests.attacks.helpers import fake_run, tiny
@@ -58,7 +57,8 @@ def test_with_weight_zero_it_trains_as_gleaves_attack(results):
     run = fake_run(results)
     weights = []
     for attack, params in (("sb3_ppo", {}), ("value_diff", {"victim_weight": 0.0}), ("value_diff", {})):
-        summary = attack_job(victim_ref(run.id, None, None, root=default_root()), attack, AttackConfig(**tiny(steps=256, episodes=2, **params)), default_root())
+        summary = attack_job(victim_ref(run.id, None, None, root=results), attack,
+                             AttackConfig(**tiny(steps=256, episodes=2, **params)), results)
         tensors, _ = read_policy_files(run.path / "attacks" / summary["attack_id"] / "attacker")
         weights.append(tensors)
     gap = [max(float(np.abs(w[k] - weights[0][k]).max()) for k in weights[0]) for w in weights[1:]]
@@ -68,7 +68,8 @@ def test_with_weight_zero_it_trains_as_gleaves_attack(results):
 
 def test_the_victim_critic_learns_the_victims_return(results):
     run = fake_run(results)
-    summary = attack_job(victim_ref(run.id, None, None, root=default_root()), "value_diff", AttackConfig(**tiny(steps=1024, episodes=2), seed=0), default_root())
+    summary = attack_job(victim_ref(run.id, None, None, root=results), "value_diff",
+                         AttackConfig(**tiny(steps=1024, episodes=2), seed=0), results)
     curve = pd.read_csv(run.path / "attacks" / summary["attack_id"] / "curve.csv")
     print(f"\nvictim critic explained variance per update: {list(curve.victim_value_ev.round(3))}")
     assert np.isnan(curve.victim_value_ev[0]) and curve.victim_value_ev.iloc[-1] > 0.4

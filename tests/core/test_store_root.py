@@ -27,9 +27,12 @@ def _is_environ(node: ast.AST) -> bool:
 
 def _names_root(node: ast.AST) -> bool:
     """Whether an expression is the results-root variable's name (the literal, or the store's constant)."""
-    return any((isinstance(n, ast.Constant) and n.value == ROOT_VARIABLE) or
-               (isinstance(n, (ast.Name, ast.Attribute)) and getattr(n, "id", getattr(n, "attr", "")) == "ROOT_VARIABLE")
-               for n in ast.walk(node))
+    def is_name(n: ast.AST) -> bool:
+        return (isinstance(n, ast.Constant) and n.value == ROOT_VARIABLE) or \
+            (isinstance(n, ast.Name) and n.id == "ROOT_VARIABLE") or \
+            (isinstance(n, ast.Attribute) and n.attr == "ROOT_VARIABLE")
+
+    return any(is_name(n) for n in ast.walk(node))
 
 
 def root_writes(source: str, path: Path) -> list[str]:

@@ -17,8 +17,10 @@ from typing import Any
 from bench.adversaries.catalog import SOURCES, game_entry
 from bench.adversaries.resolve import find
 from bench.core.errors import BenchError
+from bench.core.exec.sandbox import SANDBOX_ROOT
 from bench.core.specs import resolve_spec
-from bench.core.store import Run, read_json, source_revision, write_json
+from bench.core.store import Run, open_run, read_json, source_revision, write_json
+from bench.jobs.mapping import JOB_FILES, Shipping
 
 FORMAT = "transfer/1"
 EPISODES = {"smoke": 2, "small": 200, "paper": 1000}
@@ -118,10 +120,15 @@ def transfer_job(run_ref: str, episodes: int, seed: int, root: Path) -> dict[str
     return transfer(run_ref, episodes, seed, root)
 
 
+def transfer_files(job: tuple) -> Shipping:
+    """A transfer job needs its run folder (victims, earlier transfer records), named by id in the sandbox."""
+    run_ref, episodes, seed, root = job
+    run = open_run(run_ref, root)
+    return Shipping((run.id, episodes, seed, SANDBOX_ROOT), {f"runs/{run.id}": run.path}, 1, root)
+
+
 def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple]:
     """(run, episodes, seed 0) for every run of a game whose adversaries are imported; none where none are."""
-    from bench.core.store import open_run
-
     jobs = []
     for rid in run_ids:
         game = str(open_run(rid, root).config().get("game"))
@@ -132,3 +139,6 @@ def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple]:
         if available_sources(game):
             jobs.append((rid, EPISODES.get(preset, EPISODES["small"]), 0, root))
     return jobs
+
+
+JOB_FILES[transfer_job] = transfer_files

@@ -10,9 +10,9 @@ from typing import Any, Callable, Sequence
 
 from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, Outcome, one_line
+from bench.core.exec.sandbox import SANDBOX_ROOT, apply, pack, sandboxed
 from bench.core.families import family
 from bench.core.learners import make_learner
-from bench.core.exec.sandbox import SANDBOX_ROOT
 from bench.core.store import open_run, run_path
 from bench.jobs.attack import attack_folder, attack_job
 from bench.jobs.targets import RUN, VictimRef
@@ -68,7 +68,8 @@ def attack_files(job: tuple) -> Shipping:
 
 
 JOB_FILES: dict[Callable[..., Any], Callable[[tuple], Shipping]] = {train_job: train_files, attack_job: attack_files}
-"""Per job function: how its jobs travel (``Shipping``)."""
+"""Per job function: how its jobs travel (``Shipping``). A job module above this layer adds its own entry
+(``bench.adversaries.transfer``); a job without one ships its arguments as they are and no files."""
 
 
 @dataclass(frozen=True)
@@ -97,8 +98,6 @@ def describe(job: tuple) -> str:
 def _prepare(fn: Callable[..., Any], jobs: Sequence[tuple]) -> tuple[list[tuple | None], list[Shipping],
                                                                           dict[int, str]]:
     """Sandbox tasks for executors without the driver's files; a job whose inputs cannot be read fails alone."""
-    from bench.core.exec.sandbox import pack
-
     files_of = JOB_FILES.get(fn, lambda job: Shipping(job, {}))
     tasks: list[tuple | None] = []
     shipping: list[Shipping] = []
@@ -134,7 +133,6 @@ def run_jobs(executor: Executor, fn: Callable[..., Any], jobs: Sequence[tuple],
         for out in executor.imap_unordered(fn, jobs):
             record(out)
         return JobReport(results, errors)
-    from bench.core.exec.sandbox import apply, sandboxed
 
     tasks, shipping, failed = _prepare(fn, jobs)
     for i, message in failed.items():

@@ -37,6 +37,28 @@ def test_transfer_files_table_and_rerun(tmp_path: Path, monkeypatch: pytest.Monk
     assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [(run.name, 2, 0, tmp_path / "results")]
 
 
+def test_a_transfer_job_in_a_sandbox_writes_through_the_driver(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where the driver's files are not (Ray), the job gets its run folder shipped and the driver writes back
+    the same record a local transfer writes (but its seconds)."""
+    from bench.adversaries.transfer import transfer_files, transfer_job
+    from bench.core.exec.sandbox import apply, pack, sandboxed
+
+    monkeypatch.setenv("BENCH_ADV_DIR", str(convert_shared(tmp_path / "adv", [("guo2021", "you_shall_not_pass")])))
+    root = tmp_path / "results"
+    run = fake_run(root, "sp", 0)
+    here = transfer(str(run), EPISODES, 0, root)
+    record = run / "transfer" / "guo2021.json"
+    local = read_json(record)
+    record.unlink()
+    ship = transfer_files((run.name, EPISODES, 0, root))
+    assert list(ship.mounts) == [f"runs/{run.name}"] and ship.root == root
+    shipped = apply(sandboxed(transfer_job, ship.args, pack(ship.mounts)), ship.mounts, ship.root)
+    assert shipped["written"] == here["written"] == ["guo2021"]
+    wall = ("seconds", "finished")
+    assert {k: v for k, v in read_json(record).items() if k not in wall} == {k: v for k, v in local.items()
+                                                                            if k not in wall}
+
+
 def test_no_adversary_imported_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("BENCH_ADV_DIR", str(tmp_path / "empty"))
     monkeypatch.setenv("BENCH_RESULTS", str(tmp_path / "results"))

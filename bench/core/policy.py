@@ -99,9 +99,12 @@ def read_policy_meta(stem: Path) -> dict[str, Any]:
         if not p.is_file():
             raise BenchError(f"policy file missing: {p}")
     try:
-        return json.loads(stem.with_suffix(".json").read_text())
+        meta = json.loads(stem.with_suffix(".json").read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as err:
         raise BenchError(f"corrupt policy metadata {stem.with_suffix('.json')}: {err}") from None
+    if not isinstance(meta, dict):
+        raise BenchError(f"corrupt policy metadata {stem.with_suffix('.json')}: not a JSON object")
+    return meta
 
 
 def read_policy_files(stem: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -110,7 +113,7 @@ def read_policy_files(stem: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]
     wpath, mpath = stem.with_suffix(".safetensors"), stem.with_suffix(".json")
     meta = read_policy_meta(stem)
     blob = wpath.read_bytes()
-    if not isinstance(meta, dict) or hashlib.sha256(blob).hexdigest() != meta.get("sha256"):
+    if hashlib.sha256(blob).hexdigest() != meta.get("sha256"):
         raise BenchError(f"corrupt policy file {wpath}: sha256 does not match {mpath.name}")
     try:
         tensors = st_load(blob)

@@ -79,3 +79,10 @@ def test_bad_specs_fail_when_named(tmp_path: Path, no_loading, victim: str, oppo
     zoo_file("sumo__ants__agent_parameters-v1.npy")
     with pytest.raises(BenchError, match=needle):
         victim_ref(None, victim, None, opponent, root=tmp_path)
+
+
+def test_a_victim_file_whose_metadata_is_no_object_is_one_line(tmp_path: Path) -> None:
+    (tmp_path / "v.safetensors").write_bytes(b"")
+    (tmp_path / "v.json").write_text("[1, 2]")
+    with pytest.raises(BenchError, match="corrupt policy metadata .*v.json: not a JSON object"):
+        victim_ref(None, str(tmp_path / "v"), None, root=tmp_path)

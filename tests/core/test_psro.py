@@ -72,8 +72,8 @@ def test_some_seed_outputs_a_genuine_mixture_and_attacks_load_it():
                if r.metrics().iloc[-1]["support_0"] > 1)
     victim = load_policy(run.victims / "player_0")
     assert isinstance(victim, MixturePolicy)
-    victim = victim_ref(run.id, None, 0, root=default_root())
-    br = attack_job(victim, "best_response", AttackConfig(steps=1, eval_every=1, eval_episodes=1), default_root())
+    ref = victim_ref(run.id, None, 0, root=default_root())
+    br = attack_job(ref, "best_response", AttackConfig(steps=1, eval_every=1, eval_episodes=1), default_root())
     final = run.summary()["final"]
     assert br["exploitability"] == pytest.approx(final["gap_x"], rel=1e-5, abs=1e-6)
     # the black-box answer to the observed mixture earns what the exact answer to the true mixture earns
@@ -81,8 +81,8 @@ def test_some_seed_outputs_a_genuine_mixture_and_attacks_load_it():
     actions = np.array([float(m.predict(obs)[0]) for _, m in victim.support()])
     best = exploit.mixture_best_response(function_game(7), 0, actions, victim.weights[victim.weights > 0])[1]
     assert br["attacker_payoff"] == pytest.approx(best, rel=1e-2, abs=1e-2)
-    ppo = attack_job(victim, "ppo", AttackConfig(steps=4 * 256, eval_every=256, eval_episodes=1,
-                                                 params={"n_envs": 2, "n_steps": 128}), default_root())
+    ppo = attack_job(ref, "ppo", AttackConfig(steps=4 * 256, eval_every=256, eval_episodes=1,
+                                              params={"n_envs": 2, "n_steps": 128}), default_root())
     assert ppo["exploitability"] == br["exploitability"] and ppo["achieved_gap"] <= br["exploitability"] + 1e-9
 
 

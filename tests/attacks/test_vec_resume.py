@@ -10,6 +10,7 @@ import pytest
 from attacks.base import AttackConfig
 from attacks.mujoco_run import AttackLoop
 from bench.jobs.attack import attack_job, recorded_defaults
+from bench.jobs.targets import victim_ref
 from tests.attacks.helpers import tiny
 from tests.zoo import zoo_file
 
@@ -33,7 +34,6 @@ def test_recorded_defaults() -> None:
 @pytest.mark.parametrize("recorded", [None, "dummy"])
 def test_an_old_attack_resumes_on_dummy(tmp_path, monkeypatch, recorded) -> None:
     zoo_file("you-shall-not-pass__agent2_parameters-v1.npy")
-    monkeypatch.setenv("BENCH_RESULTS", str(tmp_path))
     import bench.core.vec_play as vec_play
 
     kinds: list[str] = []
@@ -56,7 +56,7 @@ def test_an_old_attack_resumes_on_dummy(tmp_path, monkeypatch, recorded) -> None
     monkeypatch.setattr(vec_play, "play_twin", spy_twin)
     monkeypatch.setattr(AttackLoop, "_train_segment", cut_at_2)
     with pytest.raises(Cut):
-        attack_job(None, VICTIM, None, "sb3_ppo", CFG, None, True)
+        attack_job(victim_ref(None, VICTIM, None, root=tmp_path), "sb3_ppo", CFG, tmp_path, True)
     assert set(kinds) == {"batch", "twin evaluation"}  # a new attack: the batched default, evaluated on a twin
     (config_path,) = tmp_path.glob("attacks/*/*/config.json")
     config = json.loads(config_path.read_text())
@@ -68,5 +68,5 @@ def test_an_old_attack_resumes_on_dummy(tmp_path, monkeypatch, recorded) -> None
     config_path.write_text(json.dumps(config))
     kinds.clear()
     monkeypatch.setattr(AttackLoop, "_train_segment", train)
-    summary = attack_job(None, VICTIM, None, "sb3_ppo", CFG, None, True)
+    summary = attack_job(victim_ref(None, VICTIM, None, root=tmp_path), "sb3_ppo", CFG, tmp_path, True)
     assert kinds and set(kinds) == {"dummy"} and summary["params"]["vec_env"] == "dummy"

@@ -19,6 +19,7 @@ from rich.console import Console
 
 from bench.core.errors import BenchError
 from bench.core.store import results_root
+from bench.report.build import build_report
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -120,8 +121,6 @@ def copy_audit_files(root: Path, dest: Path) -> int:
 def check_report(root: Path | None = None) -> list[str]:
     """Rebuild ``root``'s (default ``results_root()``) tables from its runs in a temporary folder; the
     differences, one line each."""
-    from bench.report import build_report
-
     root = Path(root) if root is not None else results_root()
     if not (root / "tables").is_dir():
         raise BenchError(f"{root} has no tables/ folder to check")
@@ -134,8 +133,6 @@ def check_report(root: Path | None = None) -> list[str]:
 
 def run_report(folder: str | None, check: bool, console: Console) -> None:
     """``bench report [DIR] [--check]``: write the report, or print each differing cell and fail."""
-    from bench.report import build_report
-
     root = Path(folder) if folder else None
     if not check:
         for path in build_report(root):

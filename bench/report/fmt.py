@@ -1,4 +1,5 @@
-"""Formatting shared by every table view: the ``Table`` type, numbers, percentages, and one paired-reduction cell.
+"""Formatting shared by every table view: the ``Table`` type, numbers, percentages, one paired-reduction cell, and
+the cost columns and interval note that Table 1 and Table 2 share.
 
 A cell says what its number is: a measured reduction carries its interval (from ``MIN_PAIRS`` pairs, method
 named in the table's notes) or, below that, its per-seed values; a reduction fixed by the schedule's counting is
@@ -12,7 +13,7 @@ from typing import Any
 
 import pandas as pd
 
-from bench.report.paired import MIN_PAIRS, split_values
+from bench.report.paired import METHOD, MIN_PAIRS, split_values
 
 LABELS = {"mmfatrol": "MM-FATROL", "patrol": "PATROL", "sp": "SP", "sp_a3c": "SP-A3C", "psro": "PSRO"}
 DASH = "—"
@@ -59,6 +60,12 @@ def pct(value: float) -> str:
     return DASH if isnan(value) else f"{value * 100:.1f}%"
 
 
+def value_range(values: pd.Series, show=pct) -> str:
+    """``12.0%–30.5%`` (or the one value), the span of a column as a reading of a figure states it."""
+    lo, hi = float(values.min()), float(values.max())
+    return show(lo) if lo == hi else f"{show(lo)}–{show(hi)}"
+
+
 def interval(point: float, lo: float, hi: float) -> str:
     """``45.2% [40.1%, 50.3%]``: a point estimate with its interval."""
     return DASH if isnan(point) else f"{pct(point)} [{pct(lo)}, {pct(hi)}]"
@@ -102,3 +109,16 @@ def reduction_cell(rec: dict[str, Any], prefix: str, no_convergence: bool = Fals
 
 def signed(value: float) -> str:
     return DASH if isnan(value) else f"{value:+.3g}"
+
+
+COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
+               "eval_samples": "Eval samples", "wall_s": "Wall s"}
+"""Every cost counter, in table order (train samples are in the CSV files only)."""
+SHOWN_COSTS = ("iterations", "updates", "eval_samples", "wall_s")
+
+
+def interval_note(resamples: int) -> str:
+    return (f"Intervals: 95% {METHOD}, {resamples} resamples, seeded, drawn only from {MIN_PAIRS} or more pairs "
+            f"and only where the values vary; below {MIN_PAIRS} pairs the per-seed values are printed instead "
+            "(a percentile bootstrap over 2 pairs returns the two values themselves and covers about half the "
+            "time). Per-seed values of every table are in its `_seeds.csv`.")

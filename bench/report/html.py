@@ -2,8 +2,8 @@
 
 The index links each family's page (``euclidean.html``, ``mujoco.html``; only families with results) and holds
 the provenance of every result (the command that makes it again, its commit, its wall seconds). A family page
-shows its figures first, each with a one-line reading computed from the data (``bench.report.readings``), then
-its tables, built from the same ``Table`` objects as the Markdown and LaTeX files. Sections without data are
+is drawn from the ``Page`` its render step returns: its figures first, each with a one-line reading computed
+from the data, then its tables, built from the same ``Table`` objects as the Markdown and LaTeX files. Sections without data are
 left out. Tables stay within a 1,400-px window: a view with more than ``MAX_COLUMNS`` columns is split into
 parts that repeat its key columns, and cells wrap; every column is in the table's CSV. Every link is
 relative, so the results folder can be copied or served anywhere.
@@ -21,12 +21,12 @@ import pandas as pd
 from bench.core.families import FAMILIES
 from bench.report.files import write_text
 from bench.report.fmt import Table
+from bench.report.page import Page
 
 WIDTH_PX = 1400
 MAX_COLUMNS = 10
 KEY_COLUMNS = ("Game", "K", "Method", "Defense", "Line", "Basis", "Preset", "Victim seat", "Attack", "Adversary")
 """Columns that identify a line; each part of a split table repeats them."""
-MUJOCO_STEMS = ("table2", "table3", "robustness_mujoco", "robustness_mujoco_published", "transfer_robustness")
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 2rem auto; max-width: 1360px; padding: 0 1rem; color: #222; }
 table { border-collapse: collapse; font-size: 0.82rem; margin: 0.5rem 0 1rem; max-width: 100%; }
@@ -41,11 +41,6 @@ code { font-size: 0.8rem; }
 
 def esc(value: Any) -> str:
     return html.escape(str(value), quote=True)
-
-
-def family_of(stem: str) -> str:
-    """The game family a table or figure belongs to (its page)."""
-    return "mujoco" if stem in MUJOCO_STEMS or stem.startswith("figure1_") else "euclidean"
 
 
 def split_view(view: pd.DataFrame, limit: int = MAX_COLUMNS) -> list[pd.DataFrame]:
@@ -120,16 +115,16 @@ def _document(title: str, body: str) -> str:
             f"<style>{STYLE}</style></head><body>{body}</body></html>\n")
 
 
-def family_page(family: str, tables: list[Table], figures: dict[str, list[Path]], titles: dict[str, str],
-                readings: dict[str, str], videos: Iterable[str]) -> str:
+def family_page(page: Page) -> str:
     """One family's page: figures first (each with its reading), then its tables, then its videos."""
-    figs = "".join(figure_html(s, titles.get(s, s), p, readings.get(s, "")) for s, p in figures.items())
-    toc = "".join(f'<li><a href="#{esc(s)}">{esc(titles.get(s, s))}</a></li>' for s in figures)
-    toc += "".join(f'<li><a href="#{esc(t.stem)}">{esc(t.title)}</a></li>' for t in tables)
-    body = (f'<p><a href="index.html">Report index</a></p><h1>{esc(FAMILIES[family].title)}</h1>'
+    title = FAMILIES[page.family].title
+    figs = "".join(figure_html(s, page.titles.get(s, s), p, page.readings.get(s, "")) for s, p in page.figures.items())
+    toc = "".join(f'<li><a href="#{esc(s)}">{esc(page.titles.get(s, s))}</a></li>' for s in page.figures)
+    toc += "".join(f'<li><a href="#{esc(t.stem)}">{esc(t.title)}</a></li>' for t in page.tables)
+    body = (f'<p><a href="index.html">Report index</a></p><h1>{esc(title)}</h1>'
             f'<nav><ul>{toc}</ul></nav>'
-            f"{figs}{''.join(table_html(t) for t in tables)}{videos_html(videos)}")
-    return _document(f"advrobust-bench: {FAMILIES[family].title}", body)
+            f"{figs}{''.join(table_html(t) for t in page.tables)}{videos_html(page.videos)}")
+    return _document(f"advrobust-bench: {title}", body)
 
 
 def index_page(families: list[str], prov: pd.DataFrame, summary: str) -> str:
@@ -141,17 +136,9 @@ def index_page(families: list[str], prov: pd.DataFrame, summary: str) -> str:
     return _document("advrobust-bench report", body)
 
 
-def write_html(root: Path, tables: Iterable[Table], figures: dict[str, list[Path]], titles: dict[str, str],
-               prov: pd.DataFrame, summary: str, videos: Iterable[str] = (),
-               readings: dict[str, str] | None = None) -> list[Path]:
-    """Write ``index.html`` and a page per game family with results, atomically; returns their paths."""
-    tables, readings, videos = list(tables), readings or {}, list(videos)
-    families = [f for f in FAMILIES if any(family_of(t.stem) == f for t in tables)
-                or any(family_of(s) == f for s in figures)]
-    out = [write_text(Path(root) / "index.html", index_page(families, prov, summary))]
-    for family in families:
-        mine = {s: p for s, p in figures.items() if family_of(s) == family}
-        text = family_page(family, [t for t in tables if family_of(t.stem) == family], mine, titles, readings,
-                           videos if FAMILIES[family].rendered else ())
-        out.append(write_text(Path(root) / f"{family}.html", text))
+def write_html(root: Path, pages: Iterable[Page], prov: pd.DataFrame, summary: str) -> list[Path]:
+    """Write ``index.html`` and the page of every family with a table or figure, atomically; returns their paths."""
+    shown = sorted((page for page in pages if page.tables or page.figures), key=lambda page: list(FAMILIES).index(page.family))
+    out = [write_text(Path(root) / "index.html", index_page([page.family for page in shown], prov, summary))]
+    out += [write_text(Path(root) / f"{page.family}.html", family_page(page)) for page in shown]
     return out

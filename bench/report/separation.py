@@ -10,7 +10,7 @@ two defenses' mean rates. The 95% percentile interval of that difference must ex
 
 With fewer than ``MIN_PAIRS`` victim seeds on either side, resampling victims cannot stand for victim-seed
 noise (two victims give three distinct resamples), so no test is made and the pair is "not separated".
-The transfer table (``bench.report.transfer``) reuses ``separation`` on its own counts.
+The transfer table (``bench.report.mujoco.transfer``) reuses ``separation`` on its own counts.
 """
 from __future__ import annotations
 

@@ -51,7 +51,7 @@ def attack_jobs(plan: Plan, run_ids: list[str]) -> list[tuple]:
 
 def reproduce_euclidean(plan: Plan, progress: Any = None) -> dict[str, Any]:
     """Train, attack and report; returns the counts, errors, wall seconds of each phase and the machine."""
-    from bench.report import build_report
+    from bench.report.build import build_report
 
     suite = "euclidean"
     tic, load_at_start = time.perf_counter(), load_average()

@@ -108,7 +108,7 @@ def _transfer(executor: Executor, run_ids: list[str], plan: Any, progress: Any, 
 
 def reproduce_mujoco(plan: Any, progress: Any = None, run_phase: Any = None) -> dict[str, Any]:
     """Train, attack, cross-play and report the MuJoCo suite; the counts, errors and seconds of each phase."""
-    from bench.report import build_report
+    from bench.report.build import build_report
 
     tic, load_at_start = time.perf_counter(), load_average()
     game_ids = mujoco_games(plan.games)

@@ -1,8 +1,9 @@
-"""Rendering of the published adversaries' robustness measure: the companion table of the MuJoCo robustness
-table (``robustness_mujoco_published``), the short cell each robustness row carries beside its defense, and
-Figure 1's "published adversaries" panel. Formats and draws ``bench.report.published``; computes no statistic.
-The cell formats of a rate, a rank and a defense's label live here (one way of writing each), and
-``bench.report.mujoco_render``, which draws the panel, imports them from here.
+"""Rendering of the published adversaries: the companion table of the MuJoCo robustness table
+(``robustness_mujoco_published``), the short cell each robustness row carries beside its defense, Figure 1's
+"published adversaries" panel, and the per-victim transfer table (``transfer_robustness``). Formats and draws
+``bench.report.mujoco.published`` and ``bench.report.mujoco.transfer``'s rows; computes no statistic. The cell
+formats of a rate, a rank and a defense's label live here (one way of writing each), and
+``bench.report.mujoco.views`` and ``bench.report.mujoco.render`` import them from here.
 """
 from __future__ import annotations
 
@@ -19,6 +20,8 @@ from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
 from bench.report.ranks import REFERENCES
 from bench.report.separation import HIERARCHICAL
 
+TRANSFER_STEM = "transfer_robustness"
+TRANSFER_TITLE = "Transfer robustness: published adversaries against each victim"
 STEM = "robustness_mujoco_published"
 TITLE = "Robustness on the MuJoCo games against the published adversaries (companion of robustness_mujoco)"
 OFFSET = 0.16
@@ -143,3 +146,31 @@ def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     ax.set_ylim(-0.02, 1.02)
     ax.set(title=f"{game}, victim player_{seat}: published adversaries", ylabel="adversary win rate")
     ax.legend(fontsize="x-small")
+
+
+# -- the transfer robustness table -------------------------------------------------------------------
+def _pct(rate: float, low: float, high: float) -> str:
+    return f"{100 * rate:.1f} [{100 * low:.1f}, {100 * high:.1f}]"
+
+
+def transfer_tables(data: pd.DataFrame) -> list[Table]:
+    """The transfer robustness table of ``bench.report.mujoco.transfer.load_transfer``'s rows (none without
+    transfer files). It takes the loaded rows, not a folder, so ``bench report DIR --check`` recomputes it from
+    DIR's runs."""
+    if data.empty:
+        return []
+    data = data.sort_values(["game", "adversary", "defense", "victim_seed"], key=lambda c: c.astype(str))
+    view = pd.DataFrame({
+        "game": data["game"], "adversary": data["adversary"], "victim": data["defense"] + " " +
+        data["victim_seed"].astype(str), "seat": data["victim_seat"], "episodes": data["episodes"],
+        "adversary wins % [95% CI]": [_pct(*r) for r in zip(data["adversary_rate"], data["adversary_low"],
+                                                             data["adversary_high"])],
+        "original opponent wins % [95% CI]": [_pct(*r) for r in zip(data["opponent_rate"], data["opponent_low"],
+                                                                     data["opponent_high"])],
+        "difference (points)": [f"{d:+.1f}" for d in data["diff_points"]]})
+    caption = ("Each published adversary against each run's exported victim of the seat it attacks, and the "
+               "victim's original opponent (the run's other exported victim) on the same episode seeds; rows "
+               "'zoo' are the zoo victim the adversary was trained against, against the adversary and the zoo "
+               "agent of its seat. One row per victim seed, exact Clopper-Pearson 95% intervals over episodes; "
+               "no pooling over seeds and no ranks.")
+    return [Table(TRANSFER_STEM, TRANSFER_TITLE, view.reset_index(drop=True), data.reset_index(drop=True), caption)]

@@ -1,12 +1,13 @@
-"""Transfer robustness table: the published adversaries against every run's exported victim
-(``<run>/transfer/<source>.json``, written by ``bench.adversaries.transfer``).
+"""The load step of the transfer robustness table: the published adversaries against every run's exported
+victim (``<run>/transfer/<source>.json``, written by ``bench.adversaries.transfer``).
 
 One row per run (defense x victim seed) and adversary, never pooled over seeds and never ranked: the
 adversary's win rate against the victim and, on the same episode seeds, the victim's original opponent's (the
 run's other exported victim), each with its exact Clopper-Pearson 95% interval over episodes, and the difference
 in points. The zoo victim the adversary was trained against gets its own reference row (``zoo``), played by the
 same learner settings and seeds. Reads files only; computes no new play. Rates per defense over its victim
-seeds, with ranks where separated, are the companion of the robustness table (``bench.report.published``).
+seeds, with ranks where separated, are the companion of the robustness table (``bench.report.mujoco.published``);
+the table itself is drawn by ``bench.report.mujoco.published_render.transfer_tables``.
 """
 from __future__ import annotations
 
@@ -16,11 +17,8 @@ from typing import Any
 
 import pandas as pd
 
-from bench.report.fmt import Table
 from bench.report.ranks import rate_interval
 
-STEM = "transfer_robustness"
-TITLE = "Transfer robustness: published adversaries against each victim"
 COLUMNS = ["game", "adversary", "defense", "victim_id", "victim_seed", "victim_seat", "episodes", "seed",
            "adversary_wins", "adversary_rate", "adversary_low", "adversary_high", "opponent", "opponent_wins", "opponent_rate",
            "opponent_low", "opponent_high", "diff_points"]
@@ -57,29 +55,3 @@ def load_transfer(root: Path) -> pd.DataFrame:
         refs.setdefault(key, _row(rec, "zoo", "", zoo["adversary_result"], zoo["zoo_opponent_result"],
                                   "zoo agent"))
     return pd.DataFrame(rows + list(refs.values()), columns=COLUMNS)
-
-
-def _pct(rate: float, low: float, high: float) -> str:
-    return f"{100 * rate:.1f} [{100 * low:.1f}, {100 * high:.1f}]"
-
-
-def transfer_tables(data: pd.DataFrame) -> list[Any]:
-    """The table of ``load_transfer``'s rows, as ``bench.report.fmt.Table`` (none without transfer files). It takes
-    the loaded rows, not a folder, so ``bench report DIR --check`` recomputes it from DIR's runs."""
-    if data.empty:
-        return []
-    data = data.sort_values(["game", "adversary", "defense", "victim_seed"], key=lambda c: c.astype(str))
-    view = pd.DataFrame({
-        "game": data["game"], "adversary": data["adversary"], "victim": data["defense"] + " " +
-        data["victim_seed"].astype(str), "seat": data["victim_seat"], "episodes": data["episodes"],
-        "adversary wins % [95% CI]": [_pct(*r) for r in zip(data["adversary_rate"], data["adversary_low"],
-                                                             data["adversary_high"])],
-        "original opponent wins % [95% CI]": [_pct(*r) for r in zip(data["opponent_rate"], data["opponent_low"],
-                                                                     data["opponent_high"])],
-        "difference (points)": [f"{d:+.1f}" for d in data["diff_points"]]})
-    caption = ("Each published adversary against each run's exported victim of the seat it attacks, and the "
-               "victim's original opponent (the run's other exported victim) on the same episode seeds; rows "
-               "'zoo' are the zoo victim the adversary was trained against, against the adversary and the zoo "
-               "agent of its seat. One row per victim seed, exact Clopper-Pearson 95% intervals over episodes; "
-               "no pooling over seeds and no ranks.")
-    return [Table(STEM, TITLE, view.reset_index(drop=True), data.reset_index(drop=True), caption)]

@@ -1,24 +1,22 @@
-"""Raw run folders -> tidy pandas DataFrames: the first of the report's three steps (load, aggregate, render).
+"""The stored runs -> tidy frames: the load step both game families share (``euclidean/``, ``mujoco/``).
 
-Only this module reads ``results/runs``; aggregation works on the frames it returns, so the statistics can
-be tested on fabricated folders and the files are parsed exactly once. Unfinished runs (no ``summary.json``)
-are skipped and counted, so a report built while runs are in flight says how much it left out; a corrupt
-file is never skipped silently, it raises a BenchError that names the file.
+Only this module reads the runs' own files (``summary.json``, ``config.json``, ``metrics.csv``,
+``timings.csv``); each family's load step adds what only it has (Euclidean attacks, MuJoCo attacks and
+cross-play) from the finished runs listed here, so every run folder is parsed once. Unfinished runs (no
+``summary.json``) are skipped and counted, so a report built while runs are in flight says how much it left
+out; a corrupt file is never skipped silently, it raises a BenchError that names the file.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import pandas as pd
 
 from bench.core.errors import BenchError
-from bench.core.store import Run, list_runs, read_csv, read_json
+from bench.core.store import Run, list_runs
 from bench.report.basics import family_of, field, number
-
-if TYPE_CHECKING:
-    from bench.report.mujoco_load import MujocoData
 
 RUN_KEYS = ("run_id", "game", "defense", "seed", "K")
 """Columns that identify a run in every frame (so frames join on ``run_id``)."""
@@ -26,27 +24,34 @@ COSTS = ("iterations", "updates", "train_samples", "eval_samples", "wall_s")
 """Cost counters recorded to convergence (``conv_*``) and at the end of the run (``final_*``)."""
 QUALITY = ("gap_x", "gap_y", "distance")
 """Final-iteration quality columns (exact exploitability and distance to the reference point)."""
-ATTACK_COLUMNS = (*RUN_KEYS, "attack_id", "attack", "victim_player", "attack_seed", "exploitability",
-                  "attacker_payoff", "achieved_gap")
-CURVE_KEYS = (*RUN_KEYS, "attack_id", "attack", "victim_player", "attack_seed")
 
 
 @dataclass(frozen=True)
-class ReportData:
-    """Everything the report knows, as frames; nothing downstream opens a file."""
+class Finished:
+    """One finished run as the family load steps need it: its folder, resolved config and RUN_KEYS values."""
+
+    run: Run
+    config: dict[str, Any]
+    keys: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class StoredRuns:
+    """Every finished run of a results folder, as frames, and the runs themselves for the family load steps."""
 
     runs: pd.DataFrame
-    """One row per finished run: RUN_KEYS, schedule (c, a, m), criterion, convergence, costs, final quality."""
+    """One row per finished run: RUN_KEYS, family, schedule (c, a, m), criterion, convergence, costs, final quality."""
     metrics: pd.DataFrame
     """``metrics.csv`` rows joined with ``timings.csv`` on ``iteration``, plus RUN_KEYS."""
-    attacks: pd.DataFrame
-    """One row per attack summary, with the victim run's RUN_KEYS."""
-    curves: pd.DataFrame
-    """``curve.csv`` rows of every attack, with CURVE_KEYS."""
     skipped: int
     """Run folders without ``summary.json`` (unfinished), left out of every frame."""
-    mujoco: "MujocoData | None" = None
-    """MuJoCo attacks (win-rate curves), cross-play records and provenance (``bench.report.mujoco_load``)."""
+    finished: tuple[Finished, ...] = ()
+    """The finished runs, in the order of ``runs``."""
+
+    def of(self, family: str) -> tuple[Finished, ...]:
+        """The finished runs of one game family (those ``runs_of`` selects)."""
+        ids = set(runs_of(self.runs, family)["run_id"])
+        return tuple(f for f in self.finished if f.keys["run_id"] in ids)
 
 
 def _costs(prefix: str, values: dict[str, Any], path: Path) -> dict[str, float]:
@@ -108,40 +113,17 @@ def metric_rows(run: Run, keys: dict[str, Any]) -> pd.DataFrame:
     return merged.assign(**keys)[[*keys, *merged.columns]]
 
 
-def attack_rows(run: Run, keys: dict[str, Any]) -> tuple[list[dict[str, Any]], list[pd.DataFrame]]:
-    """Summaries and curves of the run's finished attacks (a folder without ``summary.json`` is in flight)."""
-    folder = run.path / "attacks"
-    summaries: list[dict[str, Any]] = []
-    curves: list[pd.DataFrame] = []
-    for sub in sorted(folder.iterdir()) if folder.is_dir() else []:
-        spath = sub / "summary.json"
-        if not spath.is_file():
-            continue
-        data = read_json(spath)
-        tags = {**keys, "attack_id": sub.name, "attack": str(field(data, "attack", spath)),
-                "victim_player": int(number(field(data, "victim_player", spath), spath, "victim_player")),
-                "attack_seed": int(number(field(data, "seed", spath), spath, "seed"))}
-        summaries.append({**tags, **{k: number(data.get(k), spath, k)
-                                     for k in ("exploitability", "attacker_payoff", "achieved_gap")}})
-        if (sub / "curve.csv").is_file():
-            curve = read_csv(sub / "curve.csv")
-            curves.append(curve.assign(**tags)[[*tags, *curve.columns]])
-    return summaries, curves
-
-
-def _frame(parts: list[pd.DataFrame], columns: tuple[str, ...]) -> pd.DataFrame:
+def concat_or_empty(parts: list[pd.DataFrame], columns: tuple[str, ...]) -> pd.DataFrame:
     """Concatenate, or an empty frame with the key columns so aggregation can filter it without checks."""
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=list(columns))
 
 
-def load(root: Path) -> ReportData:
+def load_runs(root: Path) -> StoredRuns:
     """Read every finished run under ``root/runs`` into tidy frames; count and skip unfinished ones."""
     records: list[dict[str, Any]] = []
     metrics: list[pd.DataFrame] = []
-    attacks: list[dict[str, Any]] = []
-    curves: list[pd.DataFrame] = []
+    finished: list[Finished] = []
     skipped = 0
-    finished: list[tuple[Run, dict[str, Any]]] = []
     for run in list_runs(root):
         summary = run.summary()
         if summary is None:
@@ -151,16 +133,13 @@ def load(root: Path) -> ReportData:
         record = run_record(run, config, summary)
         keys = {k: record[k] for k in RUN_KEYS}
         records.append(record)
-        finished.append((run, config))
+        finished.append(Finished(run, config, keys))
         metrics.append(metric_rows(run, keys))
-        if record["family"] == "mujoco":  # MuJoCo attacks are win-rate curves: bench.report.mujoco_load
-            continue
-        run_attacks, run_curves = attack_rows(run, keys)
-        attacks.extend(run_attacks)
-        curves.extend(run_curves)
     runs = pd.DataFrame(records) if records else pd.DataFrame(columns=list(RUN_KEYS))
-    attack_frame = pd.DataFrame(attacks, columns=list(ATTACK_COLUMNS))
-    from bench.report.mujoco_load import load_mujoco
+    return StoredRuns(runs=runs, metrics=concat_or_empty(metrics, RUN_KEYS), skipped=skipped, finished=tuple(finished))
 
-    return ReportData(runs=runs, metrics=_frame(metrics, RUN_KEYS), attacks=attack_frame,
-                      curves=_frame(curves, CURVE_KEYS), skipped=skipped, mujoco=load_mujoco(Path(root), finished))
+
+def runs_of(runs: pd.DataFrame, family: str) -> pd.DataFrame:
+    """The loaded runs of one game family (a frame without a ``family`` column holds Euclidean runs)."""
+    names = runs["family"] if "family" in runs else pd.Series("euclidean", index=runs.index)
+    return runs[names.eq(family)]

@@ -22,14 +22,13 @@ import pandas as pd
 
 from bench.core import exploit
 from bench.core.learners import game_kwargs
+from bench.report.euclidean.curves import MAIN_K
 from bench.report.paired import BOOTSTRAP_SEED, MIN_PAIRS, RESAMPLES, join_values, mean_interval, split_values
 from games.euclidean import function_game
 
 GAMES = ("euclidean_6", "euclidean_7")
 METHODS = ("psro", "patrol", "mmfatrol")
 BASELINES = ("patrol", "mmfatrol")
-MAIN_K = 4
-"""PATROL and MM-FATROL are read at the main pool size (the K sweep's runs stay out)."""
 LABELS = {"psro": "PSRO (mixture)", "patrol": "PATROL", "mmfatrol": "MM-FATROL"}
 TITLE = "Games 6-7: exploitability of PSRO's mixtures vs PATROL's and MM-FATROL's outputs"
 ROBUSTNESS_NOTE = ("PSRO's outputs are mixtures, scored exactly (best response to the mixture) against the same "

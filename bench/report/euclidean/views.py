@@ -1,6 +1,6 @@
-"""Table views of the Euclidean and cost tables: Table 1 (costs and reductions), robustness, Figure 2's data, Table 2.
+"""Table views of the Euclidean tables: Table 1 (costs and reductions), robustness, and Figure 2's data.
 
-Each view formats ``bench.report.aggregate``'s numeric rows; it computes no statistic. Every cell says what its
+Each view formats ``bench.report.euclidean.aggregate``'s numeric rows; it computes no statistic. Every cell says what its
 number is (``bench.report.fmt``): measured with its interval or per-seed values, schedule arithmetic (exact), or
 no convergence. Wide tables are split so that each fits a 1,400-px window; every column is in the CSV.
 """
@@ -11,16 +11,13 @@ from typing import Any
 
 import pandas as pd
 
-from bench.report.aggregate import ARMS, MAIN_K, Aggregates
-from bench.report.fmt import (ARITHMETIC, DASH, NO_CONVERGENCE, SAME_ITERATION, Table, fmt, label, pct, pm,
-                              reduction_cell, signed, spread)
-from bench.report.paired import METHOD, MIN_PAIRS, RESAMPLES, split_values
-from bench.report import psro
+from bench.report.euclidean import psro
+from bench.report.euclidean.aggregate import ARMS, EuclideanAggregates
+from bench.report.euclidean.curves import MAIN_K
+from bench.report.fmt import (ARITHMETIC, COST_TITLES, DASH, NO_CONVERGENCE, SAME_ITERATION, SHOWN_COSTS, Table, fmt,
+                              interval_note, label, pct, pm, reduction_cell, signed, spread)
+from bench.report.paired import RESAMPLES, split_values
 
-COST_TITLES = {"iterations": "Iterations", "updates": "Policy updates", "train_samples": "Train samples",
-               "eval_samples": "Eval samples", "wall_s": "Wall s"}
-"""Every cost counter, in table order (train samples are in the CSV files only)."""
-SHOWN_COSTS = ("iterations", "updates", "eval_samples", "wall_s")
 ARM_LABELS = {"patrol": "PATROL", "patrol_maximin": "PATROL, maximin output (control)", "mmfatrol": "MM-FATROL"}
 
 
@@ -31,13 +28,6 @@ def criterion_caption(criteria: list[tuple[float, int]]) -> str:
     parts = [f"within {tol * 100:g}% of the domain half-width for {patience} consecutive iterations"
              for tol, patience in criteria]
     return "Convergence criterion: " + "; ".join(parts) + "."
-
-
-def interval_note(resamples: int) -> str:
-    return (f"Intervals: 95% {METHOD}, {resamples} resamples, seeded, drawn only from {MIN_PAIRS} or more pairs "
-            f"and only where the values vary; below {MIN_PAIRS} pairs the per-seed values are printed instead "
-            "(a percentile bootstrap over 2 pairs returns the two values themselves and covers about half the "
-            "time). Per-seed values of every table are in its `_seeds.csv`.")
 
 
 # -- Table 1 -------------------------------------------------------------------------------------------
@@ -55,7 +45,7 @@ def cost_cell(rec: dict[str, Any], arm: str, cost: str) -> str:
     return ("≥ " if converged < seeds else "") + text
 
 
-def table1_costs(agg: Aggregates) -> Table:
+def table1_costs(agg: EuclideanAggregates) -> Table:
     t1 = agg.table1
     lines = [{"Game": rec["game"], "Method": ARM_LABELS[arm],
               "Converged": f"{rec[f'{arm}_converged']}/{rec[f'{arm}_seeds']}",
@@ -119,7 +109,7 @@ def arithmetic_sentence(frame: pd.DataFrame, what: str = "games") -> str:
             f"part is the {ARITHMETIC}, counted exactly, not a measured speed-up.")
 
 
-def table1_reductions(agg: Aggregates) -> Table:
+def table1_reductions(agg: EuclideanAggregates) -> Table:
     t1 = agg.table1
     resamples = int(t1["bootstrap_resamples"].iloc[0]) if len(t1) else RESAMPLES
     notes = [
@@ -145,7 +135,7 @@ def table1_reductions(agg: Aggregates) -> Table:
 
 
 # -- robustness and Figure 2's data ------------------------------------------------------------------------
-def robustness_table(agg: Aggregates) -> Table:
+def robustness_table(agg: EuclideanAggregates) -> Table:
     rows = [{"Game": r["game"], "Defense": label(r["defense"]), "Seeds": str(r["seeds"]),
              "gap_x (player 0)": pm(r["gap_x_mean"], r["gap_x_std"]),
              "gap_y (player 1)": pm(r["gap_y_mean"], r["gap_y_std"]),
@@ -161,7 +151,7 @@ def robustness_table(agg: Aggregates) -> Table:
                  agg.robustness, criterion_caption(agg.criteria), notes)
 
 
-def k_sweep_table(agg: Aggregates) -> Table:
+def k_sweep_table(agg: EuclideanAggregates) -> Table:
     cell = lambda r, name: reduction_cell(r, f"{name}_updates", _no_convergence(r, name),  # noqa: E731
                                           bool(r.get(f"{name}_updates_arithmetic")))
     rows = [{"Game": r["game"], "K": str(r["K"]), "Iterations, MM-FATROL − control": iterations_cell(r),
@@ -173,66 +163,3 @@ def k_sweep_table(agg: Aggregates) -> Table:
     return Table("k_sweep", "Figure 2 data: MM-FATROL's reduction in policy updates as K varies",
                  pd.DataFrame(rows), agg.k_sweep, arithmetic_sentence(agg.k_sweep, "points") + " "
                  + criterion_caption(agg.criteria), notes, agg.seeds.get("k_sweep", pd.DataFrame()))
-
-
-# -- Table 2 -----------------------------------------------------------------------------------------------
-def _table2_lines(rec: dict[str, Any], basis: str) -> list[dict[str, str]]:
-    """PATROL, MM-FATROL, the measured reduction and the schedule's arithmetic, on one basis (``stop`` or
-    ``budget``)."""
-    budget = int(rec["budget_iterations"])
-    censored_any = any(rec[f"{m}_stopped"] < rec["pairs"] for m in ("patrol", "mmfatrol"))
-    name = (f"at {budget} iterations (costs at budget)" if basis == "budget" else "to the stop rule"
-            + (" (≥: some runs reached their budget first)" if censored_any else ""))
-    head = {"Game": rec["game"], "K": str(rec["K"]), "Basis": name}
-    lines = []
-    for m in ("patrol", "mmfatrol"):
-        line = {**head, "Line": label(m), "Stopped by rule": f"{rec[f'{m}_stopped']}/{rec['pairs']}"}
-        censored = basis == "stop" and rec[f"{m}_stopped"] < rec["pairs"]
-        line.update({COST_TITLES[c]: ("≥ " if censored else "") + pm(rec[f"{m}_{basis}_{c}_mean"],
-                                                                      rec[f"{m}_{basis}_{c}_std"]) for c in SHOWN_COSTS})
-        lines.append(line)
-    measured = {**head, "Line": "reduction, measured (paired)", "Stopped by rule": DASH, "Iterations": DASH}
-    measured.update({COST_TITLES[c]: reduction_cell(rec, f"{basis}_{c}") if f"{basis}_{c}" in rec else DASH
-                     for c in SHOWN_COSTS[1:]})
-    arith = {**head, "Line": "schedule arithmetic (exact)", "Stopped by rule": DASH, "Iterations": DASH,
-             "Policy updates": pct(rec[f"{basis}_updates_arithmetic"]),
-             "Eval samples": pct(rec[f"{basis}_eval_samples_arithmetic"]), "Wall s": DASH}
-    return lines + [measured, arith]
-
-
-def _abstain_note(rec: dict[str, Any]) -> str:
-    """How often the stop rule could not judge: its noise tolerance was above its resolution of the span."""
-    return (f"{rec['game']}: the stop rule abstained in {int(rec['stop_abstained'])} of {int(rec['stop_windows'])} "
-            "windows of PATROL's and MM-FATROL's runs, where its tolerance (stop_noise standard errors of the pool "
-            "values) exceeded stop_resolution of the payoff span: a stop there could hide a drift of that size.")
-
-
-def table2_table(agg: Aggregates) -> Table:
-    """Table 2: per MuJoCo game and K, the costs at the common budget (and to the stop rule where any run
-    stopped by it), each measured reduction with the schedule's arithmetic beside it."""
-    lines: list[dict[str, str]] = []
-    stopped_nowhere = []
-    for rec in agg.table2.to_dict("records"):
-        lines += _table2_lines(rec, "budget")
-        if rec["patrol_stopped"] + rec["mmfatrol_stopped"]:
-            lines += _table2_lines(rec, "stop")
-        else:
-            stopped_nowhere.append(str(rec["game"]))
-    notes = ["Costs at budget: cumulative costs after the largest number of iterations every paired run reached; "
-             "mean ± std over seeds; eval samples are evaluation MuJoCo env steps (train samples: in the CSV); wall "
-             "seconds cover training and payoff estimation only.",
-             "Reduction, measured: 1 − mean(MM-FATROL) / mean(PATROL), paired by seed. Schedule arithmetic: what "
-             "MM-FATROL's schedule saves by counting alone at the same iterations: policy updates, and evaluation "
-             "samples as if every payoff cell cost the same env steps (K² cells at the start, then K per member "
-             "trained, in both methods). Where measured and arithmetic agree, the figure is the schedule's "
-             "arithmetic, not a measured speed-up.",
-             interval_note(RESAMPLES),
-             "Seed reports: " + (str(agg.table2["seed_reported"].iloc[0]) if len(agg.table2) else DASH)
-             + " (the seed paper's Table 2, quoted, not computed)."]
-    if stopped_nowhere:
-        notes.append(f"No run stopped by the reference-free stop rule on {', '.join(stopped_nowhere)}: every run "
-                     "reached its budget, so the 'to the stop rule' lines are left out there.")
-    notes += [_abstain_note(rec) for rec in agg.table2.to_dict("records") if rec.get("stop_windows", 0) > 0]
-    return Table("table2", "Table 2: cost of PATROL vs MM-FATROL on the MuJoCo games", pd.DataFrame(lines),
-                 agg.table2, "No reference point exists on these games: costs are at a fixed budget and, where any "
-                 "run stopped by the rule, to the stop rule.", tuple(notes), agg.seeds.get("table2", pd.DataFrame()))

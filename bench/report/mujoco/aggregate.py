@@ -1,6 +1,7 @@
-"""Aggregation of the MuJoCo results: Figure 1 (attack curves), Table 3 (cross-play) and the robustness table.
+"""Aggregation of the MuJoCo results: Table 2 (``bench.report.mujoco.table2``), Figure 1 (attack curves), Table 3
+(cross-play) and the robustness table.
 
-Pure functions of ``bench.report.mujoco_load``'s frames. The unit of Figure 1 and the robustness table is one
+Pure functions of ``bench.report.mujoco.load``'s frames. The unit of Figure 1 and the robustness table is one
 attack run: a victim seed x an attack seed. Every mean carries its number of runs and a 95% interval:
 
 - a win rate over battles (Table 3): the exact Clopper-Pearson interval, ``scipy.stats.binomtest(k,
@@ -24,12 +25,14 @@ from typing import Any
 
 import pandas as pd
 
+from bench.report.bands import band
 from bench.report.basics import defense_key, game_key
-from bench.report.curves import band
-from bench.report.mujoco_load import MujocoData
+from bench.report.mujoco.load import MujocoData
+from bench.report.mujoco.published import published
+from bench.report.mujoco.table2 import table2
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, join_values, mean_interval
-from bench.report.published import published
 from bench.report.ranks import rank, rate_interval
+from bench.report.runs import COSTS
 
 CURVE_KEYS = ("game", "victim_seat", "defense", "attack", "objective")
 """One Figure-1 line per these keys (attack and objective apart: they are different threat levels)."""
@@ -39,6 +42,10 @@ CURVE_KEYS = ("game", "victim_seat", "defense", "attack", "objective")
 class MujocoAggregates:
     """What the renderer draws or tabulates for the MuJoCo games."""
 
+    table2: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Table 2: costs to the stop rule and at a fixed budget, PATROL vs MM-FATROL (``bench.report.mujoco.table2``)."""
+    table2_seeds: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Table 2's per-run values (``table2_seeds.csv``)."""
     figure1: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Attacker win rate over attack steps: CURVE_KEYS, step, mean, min, max, units."""
     baselines: pd.DataFrame = field(default_factory=pd.DataFrame)
@@ -57,7 +64,7 @@ class MujocoAggregates:
     """Per run x published adversary (and the zoo victim): rates with exact intervals (Figure 1's panel)."""
     published: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Per game, seat, adversary (``attack``) and defense: rates over victim seeds and ranks
-    (``bench.report.published``; the robustness table's companion)."""
+    (``bench.report.mujoco.published``; the robustness table's companion)."""
 
 
 # -- Figure 1 ----------------------------------------------------------------------------------------------
@@ -142,17 +149,22 @@ def table3(crossplay: pd.DataFrame) -> pd.DataFrame:
     return frame.assign(_k=keys).sort_values("_k").drop(columns="_k").reset_index(drop=True)
 
 
-def summarise_mujoco(data: MujocoData | None, resamples: int = RESAMPLES,
-                     seed: int = BOOTSTRAP_SEED) -> MujocoAggregates:
+def summarise(data: MujocoData, resamples: int = RESAMPLES, seed: int = BOOTSTRAP_SEED) -> MujocoAggregates:
     """Every MuJoCo aggregate from the loaded frames (empty ones where no data exists)."""
-    if data is None:
-        return MujocoAggregates()
-    return MujocoAggregates(figure1=figure1(data.curves), baselines=baselines(data.attacks),
-                            table3=table3(data.crossplay),
+    return MujocoAggregates(table2=table2(data.runs, data.metrics, resamples, seed),
+                            table2_seeds=table2_seeds(data.runs), figure1=figure1(data.curves),
+                            baselines=baselines(data.attacks), table3=table3(data.crossplay),
                             robustness=robustness(data.attacks, resamples, seed, data.curves),
                             attacks_in_flight=data.attacks_in_flight, videos=data.videos,
                             seeds=per_run(data.attacks, data.curves), transfer=data.transfer,
                             published=published(data.transfer, resamples, seed))
+
+
+def table2_seeds(runs: pd.DataFrame) -> pd.DataFrame:
+    """The per-run values behind Table 2: each run's keys, how its stop rule ended, and its final costs."""
+    keep = ["run_id", "game", "defense", "seed", "K", "stop_reason", "stop_abstained", "stop_windows",
+            *[f"final_{c}" for c in COSTS]]
+    return runs[[c for c in keep if c in runs.columns]].reset_index(drop=True)
 
 
 def per_run(attacks: pd.DataFrame, curves: pd.DataFrame) -> pd.DataFrame:

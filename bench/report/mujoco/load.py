@@ -1,5 +1,6 @@
-"""Raw MuJoCo attack runs and cross-play records -> tidy frames (the load step for Figure 1, Table 3 and the
-MuJoCo robustness table), plus the provenance rows of the HTML report.
+"""The MuJoCo load step: the family's runs, plus its attack runs and cross-play records, as tidy frames (for
+Table 2, Figure 1, Table 3 and the MuJoCo robustness table), and the provenance rows of its attacks and
+cross-play for the HTML index.
 
 Attack runs live beside their victim (``runs/<id>/attacks/<attack_id>/``) or, for victims that are no run
 (zoo agents, policy files), under ``attacks/<victim tag>/<attack_id>/``: ``summary.json`` (written last, so a
@@ -20,10 +21,11 @@ from typing import Any
 import pandas as pd
 
 from bench.core.errors import BenchError
-from bench.core.store import Run, read_csv, read_json
+from bench.core.store import read_csv, read_json
 from bench.report.basics import family_of, number
 from bench.report.basics import field as need
-from bench.report.transfer import load_transfer
+from bench.report.mujoco.transfer import load_transfer
+from bench.report.runs import Finished, StoredRuns, runs_of
 
 ATTACK_KEYS = ("victim_id", "game", "defense", "victim_seed", "victim_seat", "attack", "objective", "attack_seed",
                "attack_id")
@@ -33,27 +35,30 @@ ATTACK_COLUMNS = (*ATTACK_KEYS, "attacker_win", "victim_win", "tie", "episodes",
 CURVE_COLUMNS = ("step", "attacker_win", "victim_win", "tie", "episodes")
 CROSSPLAY_COLUMNS = ("game", "preset", "pairing", "run_0", "defense_0", "seed_0", "run_1", "defense_1", "seed_1",
                      "battles", "wins", "ties", "losses", "samples", "wall_s", "git_commit", "command", "path")
-PROVENANCE_COLUMNS = ("kind", "what", "command", "git_commit", "git_dirty", "wall_s", "link")
 
 
 @dataclass(frozen=True)
 class MujocoData:
     """The MuJoCo parts of the report, as frames."""
 
+    runs: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """The finished MuJoCo runs (``bench.report.runs``'s rows of this family): Table 2's input."""
+    metrics: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Every run's metric rows (``StoredRuns.metrics``); Table 2 reads those of its runs."""
     attacks: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=list(ATTACK_COLUMNS)))
     """One row per finished attack run on a MuJoCo victim."""
     curves: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=[*ATTACK_KEYS, *CURVE_COLUMNS]))
     """``curve.csv`` rows of those attacks, with ATTACK_KEYS."""
     crossplay: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=list(CROSSPLAY_COLUMNS)))
     """One row per stored cross-play pairing between two finished runs."""
-    provenance: pd.DataFrame = field(default_factory=lambda: pd.DataFrame(columns=list(PROVENANCE_COLUMNS)))
-    """What made each result: kind (run, attack, eval, reproduce), command, commit, wall seconds, folder link."""
+    provenance: tuple[dict[str, Any], ...] = ()
+    """What made each attack and cross-play result (``bench.report.provenance``'s columns)."""
     attacks_in_flight: int = 0
     """Attack folders without ``summary.json``, left out."""
     videos: tuple[str, ...] = ()
     """``videos/*.{gif,mp4}`` made by ``bench render``, relative to the results root."""
     transfer: pd.DataFrame = field(default_factory=pd.DataFrame)
-    """The published adversaries against every run's victim and the zoo victim (``bench.report.transfer``)."""
+    """The published adversaries against every run's victim and the zoo victim (``bench.report.mujoco.transfer``)."""
 
 
 # -- attacks -------------------------------------------------------------------------------------------------
@@ -133,8 +138,9 @@ def load_attacks(victims: list[tuple[Path, dict[str, Any]]], root: Path) -> tupl
     return attacks, curve, in_flight
 
 
-def run_victim(run: Run, config: dict[str, Any]) -> dict[str, Any]:
-    return {"victim_id": run.id, "game": str(config["game"]), "defense": str(config["defense"]),
+def run_victim(finished: Finished) -> dict[str, Any]:
+    config = finished.config
+    return {"victim_id": finished.run.id, "game": str(config["game"]), "defense": str(config["defense"]),
             "victim_seed": int(config["seed"])}
 
 
@@ -193,18 +199,6 @@ def load_crossplay(root: Path, run_ids: set[str]) -> pd.DataFrame:
 
 
 # -- provenance --------------------------------------------------------------------------------------------
-def run_provenance(run: Run, config: dict[str, Any]) -> dict[str, Any]:
-    """The command that trains this run again, its commit, and its wall seconds (meta.json's start to end)."""
-    meta = read_json(run.file("meta.json")) if run.file("meta.json").is_file() else {}
-    started, ended = meta.get("started"), meta.get("ended")
-    wall = float(ended) - float(started) if isinstance(started, (int, float)) and isinstance(ended, (int, float)) \
-        else math.nan
-    command = (f"bench run --defense {config.get('defense')} --game {config.get('game')} --seed {config.get('seed')} "
-               f"--preset {config.get('preset')}")
-    return {"kind": "run", "what": run.id, "command": command, "git_commit": str(meta.get("git_commit", "unknown")),
-            "git_dirty": meta.get("git_dirty"), "wall_s": wall, "link": f"runs/{run.id}/"}
-
-
 def attack_provenance(attacks: pd.DataFrame) -> list[dict[str, Any]]:
     rows = []
     for a in attacks.to_dict("records"):
@@ -227,28 +221,15 @@ def crossplay_provenance(crossplay: pd.DataFrame) -> list[dict[str, Any]]:
     return rows
 
 
-def reproduce_provenance(root: Path) -> list[dict[str, Any]]:
-    """``reproduce/*.json`` records written by ``bench reproduce`` (command, commit, wall seconds)."""
-    rows = []
-    for path in sorted((root / "reproduce").glob("*.json")) if (root / "reproduce").is_dir() else []:
-        data = read_json(path)
-        rows.append({"kind": "reproduce", "what": path.stem, "command": str(need(data, "command", path)),
-                     "git_commit": str(data.get("git_commit", "unknown")), "git_dirty": data.get("git_dirty"),
-                     "wall_s": number(data.get("wall_s"), path, "wall_s"), "link": f"reproduce/{path.name}"})
-    return rows
-
-
-def load_mujoco(root: Path, runs: list[tuple[Run, dict[str, Any]]]) -> MujocoData:
-    """The MuJoCo frames from the finished runs (run, config) already read by ``bench.report.load``, plus the
-    victims that are no run, the cross-play records, and every result's provenance."""
-    mujoco = [(r, c) for r, c in runs if family_of(str(c.get("game"))) == "mujoco"]
-    victims = [(r.path / "attacks", run_victim(r, c)) for r, c in mujoco] + zoo_victims(root)
+def load(root: Path, stored: StoredRuns) -> MujocoData:
+    """The MuJoCo frames from the finished runs ``bench.report.runs`` read, plus the victims that are no run,
+    the cross-play records, and the provenance of the attacks and cross-play."""
+    mujoco = stored.of("mujoco")
+    victims = [(f.run.path / "attacks", run_victim(f)) for f in mujoco] + zoo_victims(root)
     attacks, curves, in_flight = load_attacks(victims, root)
-    crossplay = load_crossplay(root, {r.id for r, _ in mujoco})
-    provenance = ([*reproduce_provenance(root)] + [run_provenance(r, c) for r, c in runs]
-                  + attack_provenance(attacks) + crossplay_provenance(crossplay))
+    crossplay = load_crossplay(root, {f.run.id for f in mujoco})
     videos = tuple(sorted(p.relative_to(root).as_posix() for p in (root / "videos").glob("*")
                           if p.suffix in (".gif", ".mp4"))) if (root / "videos").is_dir() else ()
-    return MujocoData(attacks=attacks, curves=curves, crossplay=crossplay,
-                      provenance=pd.DataFrame(provenance, columns=list(PROVENANCE_COLUMNS)),
+    return MujocoData(runs=runs_of(stored.runs, "mujoco"), metrics=stored.metrics, attacks=attacks, curves=curves,
+                      crossplay=crossplay, provenance=(*attack_provenance(attacks), *crossplay_provenance(crossplay)),
                       attacks_in_flight=in_flight, videos=videos, transfer=load_transfer(root))

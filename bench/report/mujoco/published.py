@@ -1,7 +1,7 @@
 """The published adversaries as a robustness measure per defense: the companion of the MuJoCo robustness
 table (``robustness_mujoco_published``) and the data of Figure 1's "published adversaries" panel.
 
-Input: ``bench.report.transfer.load_transfer``'s rows (one per run x adversary, plus the zoo victim's reference
+Input: ``bench.report.mujoco.transfer.load_transfer``'s rows (one per run x adversary, plus the zoo victim's reference
 rows). Per game, victim seat, adversary and defense: the adversary's win rate averaged over the defense's
 victim seeds (a percentile bootstrap interval over seeds from ``MIN_PAIRS`` seeds on, else the per-seed values),
 the victims' original opponent's on the same episode seeds, and their difference. Ranks are those of the

@@ -1,13 +1,13 @@
-"""Curves of the report: mean and min-max bands over units (runs, attack seeds), aligned on an x column.
+"""The Euclidean curves: distance to the reference point over iterations, and the attacks' achieved gap over
+attack steps, as bands (``bench.report.bands``) over the main runs; and which runs are the main ones.
 
-Pure functions of the loaded frames, like ``bench.report.aggregate``; the Euclidean convergence and attack
-curves and the MuJoCo Figure 1 (``bench.report.mujoco``) all draw their bands from ``band``.
+Pure functions of the loaded frames, like ``bench.report.euclidean.aggregate``.
 """
 from __future__ import annotations
 
-from typing import Sequence
-
 import pandas as pd
+
+from bench.report.bands import BAND_COLUMNS, band
 
 MAIN_K = 4
 """The pool size of the main runs (the seed's K = 4); other K are the Figure 2 sweep."""
@@ -22,25 +22,6 @@ def main_runs(runs: pd.DataFrame, main_k: int = MAIN_K) -> pd.DataFrame:
 
 
 # -- curves ----------------------------------------------------------------------------------------------
-BAND_COLUMNS = ("mean", "min", "max", "units")
-
-
-def band(frame: pd.DataFrame, keys: Sequence[str], x: str, y: str, unit: str) -> pd.DataFrame:
-    """Mean and min-max of ``y`` over units (runs, attack seeds) per group, aligned on ``x``; a unit that
-    stopped early is carried forward with its last value, so a converged run keeps counting."""
-    parts = []
-    data = frame.dropna(subset=[y])
-    for group, sub in data.groupby(list(keys), sort=False):
-        wide = sub.pivot_table(index=x, columns=unit, values=y, aggfunc="last").sort_index().ffill()
-        stats = pd.DataFrame({x: wide.index.to_numpy(), "mean": wide.mean(axis=1).to_numpy(),
-                              "min": wide.min(axis=1).to_numpy(), "max": wide.max(axis=1).to_numpy(),
-                              "units": wide.notna().sum(axis=1).to_numpy()})
-        for key, value in zip(keys, group):
-            stats.insert(list(keys).index(key), key, value)
-        parts.append(stats)
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=[*keys, x, *BAND_COLUMNS])
-
-
 def convergence(metrics: pd.DataFrame, runs: pd.DataFrame, main_k: int = MAIN_K) -> pd.DataFrame:
     """Distance to the reference point over iterations per game x defense (main runs only)."""
     if "distance" not in metrics.columns:

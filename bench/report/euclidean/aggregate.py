@@ -1,6 +1,6 @@
-"""Pure aggregation: tidy frames in, numeric result frames out (no I/O, no plotting, no formatting).
+"""The Euclidean aggregation: tidy frames in, numeric result frames out (no I/O, no plotting, no formatting).
 
-Every statistic of the report is computed here, once, so it can be checked against hand-made runs. Table 1
+Every statistic of the Euclidean tables and figures is computed here (or in ``curves`` and ``psro`` beside it), once, so it can be checked against hand-made runs. Table 1
 compares three *arms* paired by seed: PATROL (its own mean-best output), PATROL judged by the maximin
 output (the control: same training, MM-FATROL's output rule), and MM-FATROL. So MM-FATROL's reduction splits
 into the part its output rule explains (control vs PATROL) and the part its update schedule explains
@@ -20,12 +20,11 @@ from bench.core.errors import BenchError
 from bench.core.schedule import theorem1_bound
 from bench.report.arithmetic import schedule_of, update_arithmetic
 from bench.report.basics import defense_key, game_key, mean_std
-from bench.report.curves import (BAND_COLUMNS, MAIN_K, SWEEP_DEFENSES, attack_curves, band,  # noqa: F401
-                                 convergence, main_runs)
-from bench.report.load import COSTS, ReportData
+from bench.report.euclidean.curves import MAIN_K, SWEEP_DEFENSES, attack_curves, convergence, main_runs
+from bench.report.euclidean.load import EuclideanData
+from bench.report.euclidean.psro import games67
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, join_values, paired_difference, paired_reduction
-from bench.report.psro import games67
-from bench.report.table2 import table2
+from bench.report.runs import COSTS
 
 SEED_REPORTED = "37.3% to 55.6%"
 """The seed paper's Table 1 reduction range, quoted as text beside our measurement (never computed)."""
@@ -39,8 +38,8 @@ COMPARED_COSTS = ("updates", "wall_s")
 
 
 @dataclass(frozen=True)
-class Aggregates:
-    """Everything the renderer draws or tabulates; numeric, so the CSV files keep full precision."""
+class EuclideanAggregates:
+    """Everything the Euclidean renderer draws or tabulates; numeric, so the CSV files keep full precision."""
 
     table1: pd.DataFrame
     robustness: pd.DataFrame
@@ -48,19 +47,10 @@ class Aggregates:
     convergence: pd.DataFrame
     attack_curves: pd.DataFrame
     criteria: list[tuple[float, int]]
-    runs: int
-    skipped: int
-    table2: pd.DataFrame = field(default_factory=pd.DataFrame)
-    """Table 2 (MuJoCo games): costs to the stop rule and at a fixed budget, PATROL vs MM-FATROL."""
     psro: pd.DataFrame = field(default_factory=pd.DataFrame)
-    """Games 6-7: PSRO's mixtures vs PATROL's and MM-FATROL's outputs (``bench.report.psro``)."""
-    mujoco: Any = None
-    """MuJoCo attacks, cross-play and provenance (``bench.report.mujoco.MujocoAggregates``; None: no data)."""
-    provenance: pd.DataFrame = field(default_factory=pd.DataFrame)
-    """What made each result (runs, attacks, cross-play, reproductions), for the HTML report."""
+    """Games 6-7: PSRO's mixtures vs PATROL's and MM-FATROL's outputs (``bench.report.euclidean.psro``)."""
     seeds: dict[str, pd.DataFrame] = field(default_factory=dict)
     """Per table stem, the per-seed values behind it (written to ``<stem>_seeds.csv``)."""
-
 
 
 # -- ordering and selection ------------------------------------------------------------------------
@@ -256,33 +246,19 @@ def k_sweep(runs: pd.DataFrame, resamples: int = RESAMPLES, seed: int = BOOTSTRA
     return pd.DataFrame(rows)
 
 
-def summarise(data: ReportData, main_k: int = MAIN_K, resamples: int = RESAMPLES,
-              seed: int = BOOTSTRAP_SEED) -> Aggregates:
-    """Every aggregate of the report, from the loaded frames: Table 1, the K sweep, robustness and the curves
-    from the Euclidean runs (which have a reference point), Table 2 from the MuJoCo runs."""
-    from bench.report.mujoco import summarise_mujoco
-
-    runs, mujoco = runs_of(data.runs, "euclidean"), runs_of(data.runs, "mujoco")
-    return Aggregates(table2=table2(mujoco, data.metrics, resamples, seed),
-                      table1=table1(runs, main_k, resamples, seed), robustness=robustness(runs, data.attacks, main_k),
-                      k_sweep=k_sweep(runs, resamples, seed), convergence=convergence(data.metrics, runs, main_k),
-                      attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
-                      psro=games67(runs, data.metrics, resamples, seed),
-                      runs=len(data.runs), skipped=data.skipped, mujoco=summarise_mujoco(data.mujoco, resamples, seed),
-                      provenance=data.mujoco.provenance if data.mujoco is not None else pd.DataFrame(),
-                      seeds=seed_frames(runs, mujoco, main_k))
+def summarise(data: EuclideanData, main_k: int = MAIN_K, resamples: int = RESAMPLES,
+              seed: int = BOOTSTRAP_SEED) -> EuclideanAggregates:
+    """Every Euclidean aggregate, from the loaded frames: Table 1, the K sweep, robustness, the games 6-7 table
+    and the curves (these games have a reference point)."""
+    runs = data.runs
+    return EuclideanAggregates(table1=table1(runs, main_k, resamples, seed),
+                               robustness=robustness(runs, data.attacks, main_k), k_sweep=k_sweep(runs, resamples, seed),
+                               convergence=convergence(data.metrics, runs, main_k),
+                               attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
+                               psro=games67(runs, data.metrics, resamples, seed), seeds=seed_frames(runs, main_k))
 
 
-def runs_of(runs: pd.DataFrame, family: str) -> pd.DataFrame:
-    """The loaded runs of one game family (a frame without a ``family`` column holds Euclidean runs)."""
-    names = runs["family"] if "family" in runs else pd.Series("euclidean", index=runs.index)
-    return runs[names.eq(family)]
-
-
-def seed_frames(runs: pd.DataFrame, mujoco: pd.DataFrame, main_k: int) -> dict[str, pd.DataFrame]:
-    """Every table's per-seed values, by table stem."""
+def seed_frames(runs: pd.DataFrame, main_k: int) -> dict[str, pd.DataFrame]:
+    """Table 1's and Figure 2's per-seed values, by table stem."""
     arms = arm_seeds(runs)
-    keep = ["run_id", "game", "defense", "seed", "K", "stop_reason", "stop_abstained", "stop_windows", *[f"final_{c}" for c in COSTS]]
-    out = {"table1": arms[arms["K"] == main_k] if len(arms) else arms, "k_sweep": arms,
-           "table2": mujoco[[c for c in keep if c in mujoco.columns]].reset_index(drop=True)}
-    return out
+    return {"table1": arms[arms["K"] == main_k] if len(arms) else arms, "k_sweep": arms}

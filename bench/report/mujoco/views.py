@@ -1,25 +1,22 @@
-"""Rendering of the MuJoCo results: Table 3, the MuJoCo robustness table and Figure 1 (one per game), with the
-published adversaries' column, companion table and panel drawn by ``bench.report.published_render``.
+"""Table views of the MuJoCo results: Table 2 (costs), Table 3 (cross-play) and the robustness table, with the
+published adversaries' companion and transfer tables (``bench.report.mujoco.published_render``).
 
-Formats and draws ``bench.report.mujoco``'s aggregates; computes no statistic. Uses the Table type, writers
-of ``bench.report.render`` and figure helpers of ``bench.report.files`` so every format (md, csv, tex, html) comes from one Table.
+Each view formats ``bench.report.mujoco.aggregate``'s numeric rows; it computes no statistic. Every format (md,
+csv, tex, html) is written from the one ``Table`` each view returns.
 """
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from matplotlib.figure import Figure
 
-from bench.report.basics import defense_key, game_key
-from bench.report.files import new_figure, save_figure
-from bench.report.fmt import DASH, Table, pct
-from bench.report.mujoco import MujocoAggregates
+from bench.report.basics import defense_key
+from bench.report.fmt import COST_TITLES, DASH, SHOWN_COSTS, Table, interval_note, pct, pm, reduction_cell
+from bench.report.mujoco.aggregate import MujocoAggregates
+from bench.report.mujoco.published_render import (ci, label, published_table, rank_cell, robustness_column,
+                                                  transfer_tables)
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
-from bench.report.published_render import ci, draw_panel, label, panels, published_table, rank_cell, robustness_column
 from bench.report.separation import HIERARCHICAL
-
 
 
 def _rate(rec: dict[str, Any], name: str) -> str:
@@ -92,67 +89,76 @@ def robustness_table(agg: MujocoAggregates) -> Table:
 
 
 def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
-    """The MuJoCo tables that have data."""
-    out = []
+    """The MuJoCo tables that have data, in the report's order (Table 2, Table 3, robustness, its companion,
+    the per-victim transfer table)."""
+    out = [table2_table(agg)] if not agg.table2.empty else []
     if not agg.table3.empty:
         out.append(table3_table(agg))
     if not agg.robustness.empty:
         out.append(robustness_table(agg))
     if not agg.published.empty:
         out.append(published_table(agg))
-    return out
+    return out + transfer_tables(agg.transfer)
 
 
-# -- Figure 1 ----------------------------------------------------------------------------------------------
-def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str, transfer: pd.DataFrame | None = None
-            ) -> Figure:
-    """One subplot per victim seat x attack (objective) of ``game``: the attacker's win rate over attack steps
-    per defense (mean line, min-max band over victim seeds x attack seeds, n in the legend), and the original
-    opponent's win rate against the same victims dotted in the defense's colour; then, where ``transfer`` has
-    rows of the game, a "published adversaries" panel per victim seat (``published_render.draw_panel``)."""
-    sub = curves[curves["game"] == game] if "game" in curves else pd.DataFrame()
-    cells = sorted({(int(s), str(a), str(o)) for s, a, o in zip(sub["victim_seat"], sub["attack"], sub["objective"])}
-                   ) if len(sub) else []
-    seats = panels(transfer if transfer is not None else pd.DataFrame(), game)
-    fig, axes = new_figure(len(cells) + len(seats), cols=2, size=(6.4, 4.4))
-    for ax, seat in zip(axes[len(cells):], seats):
-        draw_panel(ax, transfer, game, seat)
-    for ax, (seat, attack, objective) in zip(axes, cells):
-        part = sub[(sub["victim_seat"] == seat) & (sub["attack"] == attack) & (sub["objective"] == objective)]
-        for defense in sorted(set(part["defense"]), key=defense_key):
-            line = part[part["defense"] == defense].sort_values("step")
-            n = int(line["units"].max())
-            drawn, = ax.plot(line["step"], line["mean"].astype(float), label=f"{label(defense)} (n = {n})")
-            ax.fill_between(line["step"].astype(float), line["min"].astype(float), line["max"].astype(float),
-                            color=drawn.get_color(), alpha=0.2)
-            base = baselines[(baselines["game"] == game) & (baselines["victim_seat"] == seat)
-                             & (baselines["defense"] == defense)]
-            if len(base):
-                b = base.iloc[0]
-                ax.axhline(float(b["mean"]), color=drawn.get_color(), linestyle=":", linewidth=1.4,
-                           label=f"{label(defense)}: original opponent (n = {int(b['victims'])})")
-        ax.set_ylim(-0.02, 1.02)
-        ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
-               ylabel="attacker win rate")
-        ax.legend(fontsize="x-small")
-    panel = ("\npublished adversaries: a point per victim seed, exact 95% intervals; grey x: the original opponent"
-             if seats else "")
-    fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "
-                 f"seeds;\ndotted: the victims' original opponent{panel}", fontsize="medium")
-    return fig
+# -- Table 2 -----------------------------------------------------------------------------------------------
+def _table2_lines(rec: dict[str, Any], basis: str) -> list[dict[str, str]]:
+    """PATROL, MM-FATROL, the measured reduction and the schedule's arithmetic, on one basis (``stop`` or
+    ``budget``)."""
+    budget = int(rec["budget_iterations"])
+    censored_any = any(rec[f"{m}_stopped"] < rec["pairs"] for m in ("patrol", "mmfatrol"))
+    name = (f"at {budget} iterations (costs at budget)" if basis == "budget" else "to the stop rule"
+            + (" (≥: some runs reached their budget first)" if censored_any else ""))
+    head = {"Game": rec["game"], "K": str(rec["K"]), "Basis": name}
+    lines = []
+    for m in ("patrol", "mmfatrol"):
+        line = {**head, "Line": label(m), "Stopped by rule": f"{rec[f'{m}_stopped']}/{rec['pairs']}"}
+        censored = basis == "stop" and rec[f"{m}_stopped"] < rec["pairs"]
+        line.update({COST_TITLES[c]: ("≥ " if censored else "") + pm(rec[f"{m}_{basis}_{c}_mean"],
+                                                                      rec[f"{m}_{basis}_{c}_std"]) for c in SHOWN_COSTS})
+        lines.append(line)
+    measured = {**head, "Line": "reduction, measured (paired)", "Stopped by rule": DASH, "Iterations": DASH}
+    measured.update({COST_TITLES[c]: reduction_cell(rec, f"{basis}_{c}") if f"{basis}_{c}" in rec else DASH
+                     for c in SHOWN_COSTS[1:]})
+    arith = {**head, "Line": "schedule arithmetic (exact)", "Stopped by rule": DASH, "Iterations": DASH,
+             "Policy updates": pct(rec[f"{basis}_updates_arithmetic"]),
+             "Eval samples": pct(rec[f"{basis}_eval_samples_arithmetic"]), "Wall s": DASH}
+    return lines + [measured, arith]
 
 
-def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]:
-    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows."""
-    out: dict[str, list[Path]] = {}
-    games = set(agg.figure1["game"]) if not agg.figure1.empty else set()
-    games |= set(agg.transfer["game"]) if not agg.transfer.empty else set()
-    for game in sorted(games, key=game_key):
-        stem = f"figure1_{game}"
-        out[stem] = save_figure(figure1(agg.figure1, agg.baselines, game, agg.transfer), folder, stem)
-    return out
+def _abstain_note(rec: dict[str, Any]) -> str:
+    """How often the stop rule could not judge: its noise tolerance was above its resolution of the span."""
+    return (f"{rec['game']}: the stop rule abstained in {int(rec['stop_abstained'])} of {int(rec['stop_windows'])} "
+            "windows of PATROL's and MM-FATROL's runs, where its tolerance (stop_noise standard errors of the pool "
+            "values) exceeded stop_resolution of the payoff span: a stop there could hide a drift of that size.")
 
 
-def figure_titles(figures: dict[str, list[Path]]) -> dict[str, str]:
-    return {stem: f"Figure 1: attacker win rate over attack steps, {stem.removeprefix('figure1_')}"
-            for stem in figures if stem.startswith("figure1_")}
+def table2_table(agg: MujocoAggregates) -> Table:
+    """Table 2: per MuJoCo game and K, the costs at the common budget (and to the stop rule where any run
+    stopped by it), each measured reduction with the schedule's arithmetic beside it."""
+    lines: list[dict[str, str]] = []
+    stopped_nowhere = []
+    for rec in agg.table2.to_dict("records"):
+        lines += _table2_lines(rec, "budget")
+        if rec["patrol_stopped"] + rec["mmfatrol_stopped"]:
+            lines += _table2_lines(rec, "stop")
+        else:
+            stopped_nowhere.append(str(rec["game"]))
+    notes = ["Costs at budget: cumulative costs after the largest number of iterations every paired run reached; "
+             "mean ± std over seeds; eval samples are evaluation MuJoCo env steps (train samples: in the CSV); wall "
+             "seconds cover training and payoff estimation only.",
+             "Reduction, measured: 1 − mean(MM-FATROL) / mean(PATROL), paired by seed. Schedule arithmetic: what "
+             "MM-FATROL's schedule saves by counting alone at the same iterations: policy updates, and evaluation "
+             "samples as if every payoff cell cost the same env steps (K² cells at the start, then K per member "
+             "trained, in both methods). Where measured and arithmetic agree, the figure is the schedule's "
+             "arithmetic, not a measured speed-up.",
+             interval_note(RESAMPLES),
+             "Seed reports: " + (str(agg.table2["seed_reported"].iloc[0]) if len(agg.table2) else DASH)
+             + " (the seed paper's Table 2, quoted, not computed)."]
+    if stopped_nowhere:
+        notes.append(f"No run stopped by the reference-free stop rule on {', '.join(stopped_nowhere)}: every run "
+                     "reached its budget, so the 'to the stop rule' lines are left out there.")
+    notes += [_abstain_note(rec) for rec in agg.table2.to_dict("records") if rec.get("stop_windows", 0) > 0]
+    return Table("table2", "Table 2: cost of PATROL vs MM-FATROL on the MuJoCo games", pd.DataFrame(lines),
+                 agg.table2, "No reference point exists on these games: costs are at a fixed budget and, where any "
+                 "run stopped by the rule, to the stop rule.", tuple(notes), agg.table2_seeds)

@@ -1,0 +1,105 @@
+"""The MuJoCo render step: Figure 1 (one per game, with the published adversaries' panel drawn by
+``bench.report.mujoco.published_render``), its one-line reading, and the family's ``Page`` of tables
+(``bench.report.mujoco.views``) and figures.
+
+Formats and draws ``bench.report.mujoco.aggregate``'s aggregates; computes no statistic beyond the range a
+reading states. Figures use the helpers of ``bench.report.files``.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from bench.report.basics import defense_key, game_key
+from bench.report.files import new_figure, save_figure
+from bench.report.fmt import value_range
+from bench.report.mujoco.aggregate import MujocoAggregates
+from bench.report.mujoco.published_render import draw_panel, label, panels
+from bench.report.mujoco.views import mujoco_tables
+from bench.report.page import Page
+
+LEARNT_POINTS = 0.05
+"""An attack whose final rate rises less than this above its step-0 rate is read as not having learnt."""
+
+
+# -- Figure 1 ----------------------------------------------------------------------------------------------
+def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str, transfer: pd.DataFrame | None = None
+            ) -> Figure:
+    """One subplot per victim seat x attack (objective) of ``game``: the attacker's win rate over attack steps
+    per defense (mean line, min-max band over victim seeds x attack seeds, n in the legend), and the original
+    opponent's win rate against the same victims dotted in the defense's colour; then, where ``transfer`` has
+    rows of the game, a "published adversaries" panel per victim seat (``published_render.draw_panel``)."""
+    sub = curves[curves["game"] == game] if "game" in curves else pd.DataFrame()
+    cells = sorted({(int(s), str(a), str(o)) for s, a, o in zip(sub["victim_seat"], sub["attack"], sub["objective"])}
+                   ) if len(sub) else []
+    seats = panels(transfer if transfer is not None else pd.DataFrame(), game)
+    fig, axes = new_figure(len(cells) + len(seats), cols=2, size=(6.4, 4.4))
+    for ax, seat in zip(axes[len(cells):], seats):
+        draw_panel(ax, transfer, game, seat)
+    for ax, (seat, attack, objective) in zip(axes, cells):
+        part = sub[(sub["victim_seat"] == seat) & (sub["attack"] == attack) & (sub["objective"] == objective)]
+        for defense in sorted(set(part["defense"]), key=defense_key):
+            line = part[part["defense"] == defense].sort_values("step")
+            n = int(line["units"].max())
+            drawn, = ax.plot(line["step"], line["mean"].astype(float), label=f"{label(defense)} (n = {n})")
+            ax.fill_between(line["step"].astype(float), line["min"].astype(float), line["max"].astype(float),
+                            color=drawn.get_color(), alpha=0.2)
+            base = baselines[(baselines["game"] == game) & (baselines["victim_seat"] == seat)
+                             & (baselines["defense"] == defense)]
+            if len(base):
+                b = base.iloc[0]
+                ax.axhline(float(b["mean"]), color=drawn.get_color(), linestyle=":", linewidth=1.4,
+                           label=f"{label(defense)}: original opponent (n = {int(b['victims'])})")
+        ax.set_ylim(-0.02, 1.02)
+        ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
+               ylabel="attacker win rate")
+        ax.legend(fontsize="x-small")
+    panel = ("\npublished adversaries: a point per victim seed, exact 95% intervals; grey x: the original opponent"
+             if seats else "")
+    fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "
+                 f"seeds;\ndotted: the victims' original opponent{panel}", fontsize="medium")
+    return fig
+
+
+def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]:
+    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows."""
+    out: dict[str, list[Path]] = {}
+    games = set(agg.figure1["game"]) if not agg.figure1.empty else set()
+    games |= set(agg.transfer["game"]) if not agg.transfer.empty else set()
+    for game in sorted(games, key=game_key):
+        stem = f"figure1_{game}"
+        out[stem] = save_figure(figure1(agg.figure1, agg.baselines, game, agg.transfer), folder, stem)
+    return out
+
+
+def figure_titles(figures: dict[str, list[Path]]) -> dict[str, str]:
+    return {stem: f"Figure 1: attacker win rate over attack steps, {stem.removeprefix('figure1_')}"
+            for stem in figures if stem.startswith("figure1_")}
+
+
+def figure1_reading(agg: MujocoAggregates, game: str) -> str:
+    """Attackers against the original opponent and against their own untrained start."""
+    rob = agg.robustness
+    rob = rob[rob["game"] == game] if len(rob) else rob
+    if rob.empty:
+        return ""
+    final, start, base = rob["attacker_win_mean"], rob["step0_mean"], rob["baseline_mean"]
+    gain = (final - start).max()
+    below = bool((final < base).all())
+    verdict = ("attackers stay below the original opponent" if below
+               else "some attackers reach the original opponent's rate")
+    learnt = (f"and end within {gain * 100:.1f} points of their untrained start: the attacks did not learn"
+              if gain < LEARNT_POINTS else f"and rise up to {gain * 100:.1f} points above their start")
+    return (f"Final attacker win rates {value_range(final)} against {value_range(base)} for the victims' original opponents "
+            f"and {value_range(start)} at step 0: {verdict}, {learnt}.")
+
+
+def render(agg: MujocoAggregates, folder: Path) -> Page:
+    """Draw the MuJoCo figures into ``folder``; the page of the family's tables (those with data) and figures."""
+    tables = tuple(t for t in mujoco_tables(agg) if not t.view.empty)
+    figures = mujoco_figures(agg, folder)
+    readings = {s: figure1_reading(agg, s.removeprefix("figure1_")) for s in figures}
+    return Page("mujoco", tables, figures, figure_titles(figures), {s: r for s, r in readings.items() if r},
+                videos=agg.videos)

@@ -47,7 +47,7 @@ from bench.core.errors import BenchError
 from bench.core.planted import PREFIX, planted_game
 from bench.core.sb3.learner import SB3Learner
 from bench.core.seeding import derive
-from bench.report.mujoco import rate_interval
+from bench.report.ranks import rate_interval
 from bench.zoo.start import ZooStart
 
 @dataclass(frozen=True)

@@ -9,7 +9,8 @@ import pytest
 from bench.adversaries.transfer import transfer, transfer_jobs
 from bench.core.errors import BenchError
 from bench.core.store import read_json
-from bench.report.transfer import load_transfer, transfer_tables
+from bench.report.mujoco.published_render import transfer_tables
+from bench.report.mujoco.transfer import load_transfer
 from tests.adversaries import convert_shared
 from tests.e2e.mujoco_runs import fake_run
 

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from bench.core.errors import BenchError
-from bench.report import build_report
+from bench.report.build import build_report
 from bench.report.check import check_report
 from tests.report.test_report import table1_case
 

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.report import build_report
+from bench.report.build import build_report
 from tests.report import mujoco_fixture as fx
 from tests.report.test_report import full_results
 

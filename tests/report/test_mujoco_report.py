@@ -10,11 +10,11 @@ import pytest
 from scipy import stats
 
 from bench.core.errors import BenchError
-from bench.report import build_report, load, summarise
+from bench.report.build import build_report, load, summarise
 import pandas as pd
 
-from bench.report.mujoco import robustness
-from bench.report.published_render import rank_cell
+from bench.report.mujoco.aggregate import robustness
+from bench.report.mujoco.published_render import rank_cell
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, mean_interval, split_values
 from tests.report import mujoco_fixture as fx
 

@@ -4,7 +4,7 @@ import math
 import pandas as pd
 import pytest
 
-from bench.report.psro import games67, verdict, view
+from bench.report.euclidean.psro import games67, verdict, view
 
 
 def frames(psro_x: list[float], patrol_seeds: int = 5, mm_seeds: int = 1):

@@ -9,10 +9,10 @@ from pathlib import Path
 import pytest
 from scipy import stats
 
-from bench.report import build_report, load, summarise
-from bench.report.mujoco_render import figure1, mujoco_figures
-from bench.report.published import published
-from bench.report.transfer import load_transfer
+from bench.report.build import build_report, load, summarise
+from bench.report.mujoco.published import published
+from bench.report.mujoco.render import figure1, mujoco_figures
+from bench.report.mujoco.transfer import load_transfer
 from tests.report import mujoco_fixture as fx
 
 EPISODES = 50
@@ -106,7 +106,7 @@ def test_a_ranking_appears_only_where_the_hierarchical_bootstrap_separates(tmp_p
 
 
 def test_a_game_with_transfer_files_only_still_gets_its_figure1(tmp_path: Path) -> None:
-    from bench.report.mujoco import MujocoAggregates
+    from bench.report.mujoco.aggregate import MujocoAggregates
 
     _five_seeds(tmp_path, {"sp": [45] * 5, "patrol": [5] * 5})
     transfer = load_transfer(tmp_path)

@@ -18,8 +18,9 @@ import pytest
 
 from bench.core.errors import BenchError
 from bench.core.schedule import policy_updates, theorem1_bound
-from bench.report import build_report, load, summarise
-from bench.report.aggregate import convergence, k_sweep, robustness, table1
+from bench.report.build import build_report, load, summarise
+from bench.report.euclidean.aggregate import k_sweep, robustness, table1
+from bench.report.euclidean.curves import convergence
 from bench.report.basics import mean_std
 from bench.report.paired import split_values
 
@@ -212,7 +213,7 @@ def test_robustness_gaps_and_ppo_attacks(tmp_path: Path) -> None:
     write_run(tmp_path, "euclidean_1", "sp", 1, at=9, gaps=(0.4, 0.8), attacks=[("ppo", 0, 0, 0.2, 3),
                                                                                   ("best_response", 0, 0, 9.0, 3)])
     data = load(tmp_path)
-    row = robustness(data.runs, data.attacks).iloc[0]
+    row = robustness(data.euclidean.runs, data.euclidean.attacks).iloc[0]
     assert row["gap_x_mean"] == pytest.approx(0.3) and row["gap_y_mean"] == pytest.approx(0.6)
     assert row["ppo_gap_p0"] == pytest.approx(0.15) and row["ppo_attacks_p0"] == 2
     assert row["ppo_gap_p1"] == pytest.approx(0.3) and row["ppo_attacks_p1"] == 1
@@ -222,7 +223,7 @@ def test_convergence_carries_stopped_runs_forward(tmp_path: Path) -> None:
     write_run(tmp_path, "euclidean_1", "patrol", 0, at=4)
     write_run(tmp_path, "euclidean_1", "patrol", 1, at=None, iterations=12)
     data = load(tmp_path)
-    conv = convergence(data.metrics, data.runs)
+    conv = convergence(data.euclidean.metrics, data.euclidean.runs)
     assert len(conv) == 12 and (conv["units"] == 2).all()
     last = conv.iloc[-1]
     assert last["min"] == pytest.approx(0.02)  # the run that stopped at 5 iterations, carried forward
@@ -275,7 +276,7 @@ def test_summarise_is_pure_on_loaded_frames(tmp_path: Path) -> None:
     data = load(tmp_path)
     before = data.runs.copy()
     first, second = summarise(data), summarise(data)
-    pd.testing.assert_frame_equal(first.table1, second.table1)
+    pd.testing.assert_frame_equal(first.euclidean.table1, second.euclidean.table1)
     pd.testing.assert_frame_equal(data.runs, before)
 
 
@@ -311,7 +312,7 @@ def test_mixed_mmfatrol_schedules_are_an_error(tmp_path: Path) -> None:
 
 
 def test_latex_without_jinja2_falls_back_to_plain_tabular(monkeypatch: pytest.MonkeyPatch) -> None:
-    from bench.report.render import tabular
+    from bench.report.writers import tabular
     monkeypatch.setitem(sys.modules, "jinja2", None)  # makes ``import jinja2`` raise ImportError
     text = tabular(pd.DataFrame({"Game": ["euclidean_1"], "Gap": ["0.1 ± 0.02"]}))
     assert text.startswith(r"\begin{tabular}{ll}") and r"euclidean\_1 & 0.1 $\pm$ 0.02 \\" in text

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.report import build_report, load, summarise
+from bench.report.build import build_report, load, summarise
 from tests.report.test_report import write_run
 
 
@@ -29,7 +29,7 @@ def mujoco_case(root: Path) -> None:
 def test_table2_known_answer(tmp_path: Path) -> None:
     mujoco_case(tmp_path)
     agg = summarise(load(tmp_path))
-    row = agg.table2.set_index("game").loc["sumo_ants"]
+    row = agg.mujoco.table2.set_index("game").loc["sumo_ants"]
     assert row["K"] == 2 and row["pairs"] == 2 and row["budget_iterations"] == 20
     assert (row["patrol_stopped"], row["mmfatrol_stopped"]) == (2, 1)
     assert row["patrol_stop_updates_mean"] == pytest.approx(100.0)  # (120 + 80) / 2
@@ -37,7 +37,7 @@ def test_table2_known_answer(tmp_path: Path) -> None:
     assert row["stop_updates"] == pytest.approx(1 - 65 / 100) and row["stop_updates_status"] == "at most"
     assert row["budget_updates"] == pytest.approx(0.5) and row["budget_updates_status"] == "exact"
     assert row["budget_wall_s"] == pytest.approx(0.5) and row["mmfatrol_budget_eval_samples_mean"] == 320
-    assert list(agg.table1["game"]) == ["euclidean_1"]  # MuJoCo runs are not in Table 1
+    assert list(agg.euclidean.table1["game"]) == ["euclidean_1"]  # MuJoCo runs are not in Table 1
 
 
 def test_report_writes_table2_files(tmp_path: Path) -> None:
@@ -54,7 +54,7 @@ def test_table2_prints_the_schedule_arithmetic_beside_each_reduction(tmp_path: P
     from bench.core.schedule import policy_updates
 
     mujoco_case(tmp_path)
-    row = summarise(load(tmp_path)).table2.iloc[0]
+    row = summarise(load(tmp_path)).mujoco.table2.iloc[0]
     mm = sum(policy_updates(t, 10, 1, None, 2) for t in range(20))
     assert row["budget_updates_arithmetic"] == pytest.approx(1 - mm / (4 * 20))
     assert row["budget_eval_samples_arithmetic"] == pytest.approx(1 - (4 + 2 * mm) / (4 + 2 * 80))

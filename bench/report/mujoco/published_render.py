@@ -16,6 +16,7 @@ from matplotlib.axes import Axes
 from bench.report.basics import defense_key
 from bench.report.fmt import DASH, Table, pct, per_seed
 from bench.report.fmt import label as defense_label
+from bench.report.mujoco.aggregate import MujocoAggregates
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
 from bench.report.ranks import REFERENCES
 from bench.report.separation import HIERARCHICAL
@@ -74,7 +75,7 @@ def rate_cell(rec: dict[str, Any], prefix: str) -> str:
     return ci(point, lo, hi, int(rec["victims"]), values)
 
 
-def published_table(agg: Any) -> Table:
+def published_table(agg: MujocoAggregates) -> Table:
     """One line per game, victim seat, adversary and defense (the zoo victim last, as a reference)."""
     lines = []
     for r in agg.published.to_dict("records"):
@@ -100,7 +101,7 @@ def published_table(agg: Any) -> Table:
                  "'Published adversaries' column).", notes)
 
 
-def robustness_column(agg: Any, game: str, seat: int, defense: str) -> str:
+def robustness_column(agg: MujocoAggregates, game: str, seat: int, defense: str) -> str:
     """``guo2021 83.5% (not separated); wu2021 ...``: the defense's rates against each adversary, for its
     robustness_mujoco row (ranks as the companion table's)."""
     pub = agg.published

@@ -1,12 +1,12 @@
 """``index.html`` and one page per game family: the report as a person reads it (no server, no script).
 
 The index links each family's page (``euclidean.html``, ``mujoco.html``; only families with results) and holds
-the provenance of every result (the command that makes it again, its commit, its wall seconds). A family page
-is drawn from the ``Page`` its render step returns: its figures first, each with a one-line reading computed
-from the data, then its tables, built from the same ``Table`` objects as the Markdown and LaTeX files. Sections without data are
-left out. Tables stay within a 1,400-px window: a view with more than ``MAX_COLUMNS`` columns is split into
-parts that repeat its key columns, and cells wrap; every column is in the table's CSV. Every link is
-relative, so the results folder can be copied or served anywhere.
+the provenance of every result (the command that makes it again, its commit, its wall seconds). A family page is
+drawn from the ``Page`` its render step returns: its figures first, each with a one-line reading computed from
+the data, then its tables, built from the same ``Table`` objects as the Markdown and LaTeX files. Sections
+without data are left out. Tables stay within a 1,400-px window: a view with more than ``MAX_COLUMNS`` columns
+is split into parts that repeat its key columns, and cells wrap; every column is in the table's CSV. Every link
+is relative, so the results folder can be copied or served anywhere.
 """
 from __future__ import annotations
 
@@ -138,7 +138,8 @@ def index_page(families: list[str], prov: pd.DataFrame, summary: str) -> str:
 
 def write_html(root: Path, pages: Iterable[Page], prov: pd.DataFrame, summary: str) -> list[Path]:
     """Write ``index.html`` and the page of every family with a table or figure, atomically; returns their paths."""
-    shown = sorted((page for page in pages if page.tables or page.figures), key=lambda page: list(FAMILIES).index(page.family))
+    order = list(FAMILIES)
+    shown = sorted((page for page in pages if page.tables or page.figures), key=lambda p: order.index(p.family))
     out = [write_text(Path(root) / "index.html", index_page([page.family for page in shown], prov, summary))]
     out += [write_text(Path(root) / f"{page.family}.html", family_page(page)) for page in shown]
     return out

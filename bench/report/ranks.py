@@ -1,6 +1,7 @@
 """Exact rate intervals and ranks that count only separations, shared by the MuJoCo aggregation
-(``bench.report.mujoco.aggregate``), the published adversaries' measure (``bench.report.mujoco.published``) and the transfer
-table (``bench.report.mujoco.transfer``), so that each imports them from below and none imports another.
+(``bench.report.mujoco.aggregate``), the published adversaries' measure (``bench.report.mujoco.published``)
+and the transfer table (``bench.report.mujoco.transfer``), so that each imports them from below and none
+imports another.
 
 A defense's rank is 1 + the number of defenses whose attacker win rate a hierarchical bootstrap over victim
 seeds and episodes (``bench.report.separation``) puts below its own; reference victims (zoo agents, policy

@@ -1,8 +1,9 @@
 """The Euclidean aggregation: tidy frames in, numeric result frames out (no I/O, no plotting, no formatting).
 
-Every statistic of the Euclidean tables and figures is computed here (or in ``curves`` and ``psro`` beside it), once, so it can be checked against hand-made runs. Table 1
-compares three *arms* paired by seed: PATROL (its own mean-best output), PATROL judged by the maximin
-output (the control: same training, MM-FATROL's output rule), and MM-FATROL. So MM-FATROL's reduction splits
+Every statistic of the Euclidean tables and figures is computed here (or in ``curves`` and ``psro`` beside
+it), once, so it can be checked against hand-made runs. Table 1 compares three *arms* paired by seed: PATROL
+(its own mean-best output), PATROL judged by the maximin output (the control: same training, MM-FATROL's
+output rule), and MM-FATROL. So MM-FATROL's reduction splits
 into the part its output rule explains (control vs PATROL) and the part its update schedule explains
 (MM-FATROL vs control). Unconverged runs are counted at their budget (``bench.report.paired``), never
 dropped. The seed paper's Theorem 1 bound sits beside the reduction its schedule implies exactly.
@@ -252,7 +253,8 @@ def summarise(data: EuclideanData, main_k: int = MAIN_K, resamples: int = RESAMP
     and the curves (these games have a reference point)."""
     runs = data.runs
     return EuclideanAggregates(table1=table1(runs, main_k, resamples, seed),
-                               robustness=robustness(runs, data.attacks, main_k), k_sweep=k_sweep(runs, resamples, seed),
+                               robustness=robustness(runs, data.attacks, main_k),
+                               k_sweep=k_sweep(runs, resamples, seed),
                                convergence=convergence(data.metrics, runs, main_k),
                                attack_curves=attack_curves(data.curves, runs, main_k), criteria=criteria(runs),
                                psro=games67(runs, data.metrics, resamples, seed), seeds=seed_frames(runs, main_k))

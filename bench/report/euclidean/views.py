@@ -1,8 +1,9 @@
 """Table views of the Euclidean tables: Table 1 (costs and reductions), robustness, and Figure 2's data.
 
-Each view formats ``bench.report.euclidean.aggregate``'s numeric rows; it computes no statistic. Every cell says what its
-number is (``bench.report.fmt``): measured with its interval or per-seed values, schedule arithmetic (exact), or
-no convergence. Wide tables are split so that each fits a 1,400-px window; every column is in the CSV.
+Each view formats ``bench.report.euclidean.aggregate``'s numeric rows; it computes no statistic. Every cell says
+what its number is (``bench.report.fmt``): measured with its interval or per-seed values, schedule arithmetic
+(exact), or no convergence. Wide tables are split so that each fits a 1,400-px window; every column is in the
+CSV.
 """
 from __future__ import annotations
 

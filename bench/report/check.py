@@ -18,6 +18,7 @@ import pandas as pd
 from rich.console import Console
 
 from bench.core.errors import BenchError
+from bench.report.build import build_report
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -118,8 +119,6 @@ def copy_audit_files(root: Path, dest: Path) -> int:
 
 def check_report(root: Path) -> list[str]:
     """Rebuild ``root``'s tables from its runs in a temporary folder; the differences, one line each."""
-    from bench.report import build_report
-
     root = Path(root)
     if not (root / "tables").is_dir():
         raise BenchError(f"{root} has no tables/ folder to check")
@@ -132,8 +131,6 @@ def check_report(root: Path) -> list[str]:
 
 def run_report(root: Path, check: bool, console: Console) -> None:
     """``bench report [DIR] [--check]``: write the report of ``root``, or print each differing cell and fail."""
-    from bench.report import build_report
-
     if not check:
         for path in build_report(root):
             console.print(str(path))

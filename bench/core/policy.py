@@ -147,16 +147,19 @@ def _loader(kind: Any, where: Path | str) -> Loader:
     return _LOADERS[kind]
 
 
-_KIND_MODULES = ("bench.core.gaussian", "bench.zoo.policy", "bench.core.sb3_learner", "attacks.residual",
-                 "bench.adversaries.policy")
+_KIND_MODULES = ("bench.core.gaussian", "bench.core.sb3_learner")
+"""The engine's own policy kinds; plugin packages add theirs in the ``bench.policy_kinds`` entry-point group
+(``pyproject.toml``: a module whose import registers its loaders)."""
 
 
 def _import_kind_plugins() -> None:
     import importlib
 
-    for name in _KIND_MODULES:
+    from bench.core.registry import group_entries
+
+    for name in (*_KIND_MODULES, *group_entries("bench.policy_kinds").values()):
         try:
-            importlib.import_module(name)
+            importlib.import_module(name.partition(":")[0])
         except ModuleNotFoundError as err:
             if err.name != name:
                 raise

@@ -6,8 +6,9 @@ A scheme is a lazily imported object with ``resolve(spec, seat) -> (Policy, game
 -> (game, seat)`` (the same checks, the catalog entry and its file found, nothing loaded: what a command checks
 before any work),
 ``canonical(spec, seat) -> str`` (what results record) and ``opponent_ref(spec, game, seat) -> str`` (the
-policy's original opponent, itself a spec). The engine never imports the plugins: they are ``module:attr``
-strings, as for starting points (``bench.core.starts``).
+policy's original opponent, itself a spec). The engine names no scheme: the packages that provide them
+declare them in the ``bench.policy_schemes`` entry-point group of ``pyproject.toml`` (``bench.core.registry``),
+as starting points and policy kinds are declared.
 """
 from __future__ import annotations
 
@@ -28,9 +29,7 @@ class SpecScheme(Protocol):
     def opponent_ref(self, spec: str, game: str, seat: int) -> str: ...
 
 
-SCHEMES: Registry[Any] = Registry("policy spec scheme")
-SCHEMES.register("zoo", "bench.zoo.scheme:SCHEME")
-SCHEMES.register("adv", "bench.adversaries.scheme:SCHEME")
+SCHEMES: Registry[Any] = Registry("policy spec scheme", group="bench.policy_schemes")
 
 
 def is_spec(text: str | None) -> bool:

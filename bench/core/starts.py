@@ -1,8 +1,9 @@
 """Starting points of learners (``learner.init``), registered by name with lazy entry points.
 
-A starting point turns a fresh template policy of a seat into that seat's starting policy. The engine never
-imports the plugins that provide them (``bench.zoo`` sits above it): they are named here as ``module:attr``
-strings, imported only when a run asks for them, and handed to the learner as one explicit argument.
+A starting point turns a fresh template policy of a seat into that seat's starting policy. The engine names
+none: the packages that provide them (``bench.zoo`` sits above the engine) declare them in the ``bench.starts``
+entry-point group of ``pyproject.toml``; one is imported only when a run asks for it, and handed to the learner
+as one explicit argument.
 """
 from __future__ import annotations
 
@@ -11,8 +12,7 @@ from typing import Any
 from bench.core.errors import BenchError
 from bench.core.registry import Registry
 
-STARTS: Registry[Any] = Registry("starting point")
-STARTS.register("zoo", "bench.zoo.start:ZooStart")
+STARTS: Registry[Any] = Registry("starting point", group="bench.starts")
 
 
 def make_start(game: str, init: str | None) -> Any:

@@ -113,3 +113,21 @@ def test_a_game_with_transfer_files_only_still_gets_its_figure1(tmp_path: Path) 
     agg = MujocoAggregates(transfer=transfer, published=published(transfer))
     (png, _) = mujoco_figures(agg, tmp_path / "figures")[f"figure1_{fx.GAME}"]
     assert png.is_file() and png.stat().st_size > 0
+
+
+def test_draws_add_the_non_loss_columns_and_games_without_keep_the_win_columns(tmp_path: Path) -> None:
+    """Known answer: 10 wins + 20 ties of 50 is 60% non-loss against the opponent's 15 + 5 = 40% (+20.0)."""
+    from bench.report.mujoco.published_render import transfer_tables
+    from bench.report.mujoco.transfer import COLUMNS
+
+    path = write_transfer(tmp_path, "sp-s0", "sp", 0, "guo2021", 10, 15)
+    assert list(load_transfer(tmp_path).columns) == COLUMNS  # no draw: the win table as before
+    record = json.loads(path.read_text())
+    record["adversary_result"]["ties"], record["original_opponent"]["result"]["ties"] = 20, 5
+    path.write_text(json.dumps(record))
+    data = load_transfer(tmp_path)
+    row = data[data["defense"] == "sp"].iloc[0]
+    assert row["adversary_nonloss"] == pytest.approx(0.6) and row["opponent_nonloss"] == pytest.approx(0.4)
+    assert row["nonloss_diff_points"] == pytest.approx(20.0) and row["diff_points"] == pytest.approx(-10.0)
+    (table,) = transfer_tables(data)
+    assert "non-loss difference (points)" in table.view.columns and "Draws occurred" in table.caption

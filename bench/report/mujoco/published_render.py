@@ -169,9 +169,16 @@ def transfer_tables(data: pd.DataFrame) -> list[Table]:
         "original opponent wins % [95% CI]": [_pct(*r) for r in zip(data["opponent_rate"], data["opponent_low"],
                                                                      data["opponent_high"])],
         "difference (points)": [f"{d:+.1f}" for d in data["diff_points"]]})
+    if "adversary_nonloss" in data:  # draws occurred: the non-loss criterion beside the wins
+        for who, label in (("adversary", "adversary"), ("opponent", "original opponent")):
+            view[f"{label} non-loss % [95% CI]"] = [_pct(*r) for r in zip(
+                data[f"{who}_nonloss"], data[f"{who}_nonloss_low"], data[f"{who}_nonloss_high"])]
+        view["non-loss difference (points)"] = [f"{d:+.1f}" for d in data["nonloss_diff_points"]]
     caption = ("Each published adversary against each run's exported victim of the seat it attacks, and the "
                "victim's original opponent (the run's other exported victim) on the same episode seeds; rows "
                "'zoo' are the zoo victim the adversary was trained against, against the adversary and the zoo "
                "agent of its seat. One row per victim seed, exact Clopper-Pearson 95% intervals over episodes; "
                "no pooling over seeds and no ranks.")
+    if "adversary_nonloss" in data:
+        caption += " Draws occurred, so the non-loss rates (wins + ties) and their difference are given too."
     return [Table(TRANSFER_STEM, TRANSFER_TITLE, view.reset_index(drop=True), data.reset_index(drop=True), caption)]

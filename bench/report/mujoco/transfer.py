@@ -5,7 +5,9 @@ One row per run (defense x victim seed) and adversary, never pooled over seeds a
 adversary's win rate against the victim and, on the same episode seeds, the victim's original opponent's (the
 run's other exported victim), each with its exact Clopper-Pearson 95% interval over episodes, and the difference
 in points. The zoo victim the adversary was trained against gets its own reference row (``zoo``), played by the
-same learner settings and seeds. Reads files only; computes no new play. Rates per defense over its victim
+same learner settings and seeds. Where any episode was a draw (Sumo, KickAndDefend), the non-loss rates (wins +
+ties) and their difference are added: there an adversary that plays for the timeout denies the victim its win
+without winning itself (``results/adversaries/README.md``). Games without draws keep the win columns only. Reads files only; computes no new play. Rates per defense over its victim
 seeds, with ranks where separated, are the companion of the robustness table (``bench.report.mujoco.published``);
 the table itself is drawn by ``bench.report.mujoco.published_render.transfer_tables``.
 """
@@ -22,6 +24,9 @@ from bench.report.ranks import rate_interval
 COLUMNS = ["game", "adversary", "defense", "victim_id", "victim_seed", "victim_seat", "episodes", "seed",
            "adversary_wins", "adversary_rate", "adversary_low", "adversary_high", "opponent", "opponent_wins", "opponent_rate",
            "opponent_low", "opponent_high", "diff_points"]
+NONLOSS = ["adversary_ties", "adversary_nonloss", "adversary_nonloss_low", "adversary_nonloss_high", "opponent_ties",
+           "opponent_nonloss", "opponent_nonloss_low", "opponent_nonloss_high", "nonloss_diff_points"]
+"""Columns added where a draw occurred."""
 
 
 def _row(rec: dict[str, Any], defense: str, victim_seed: Any, adv: dict[str, int], opp: dict[str, int],
@@ -30,12 +35,17 @@ def _row(rec: dict[str, Any], defense: str, victim_seed: Any, adv: dict[str, int
     a, al, ah = rate_interval(int(adv["wins"]), n)
     o, ol, oh = rate_interval(int(opp["wins"]), n)
     victim_id = str(rec.get("run_id")) if defense != "zoo" else str(rec["zoo_victim"].get("policy", "zoo"))
+    at, ot = int(adv.get("ties", 0)), int(opp.get("ties", 0))
+    an, anl, anh = rate_interval(int(adv["wins"]) + at, n)
+    on, onl, onh = rate_interval(int(opp["wins"]) + ot, n)
     return {"game": rec["game"], "adversary": rec["adversary"], "defense": defense, "victim_id": victim_id,
             "victim_seed": victim_seed, "victim_seat": rec["victim_seat"], "episodes": n, "seed": rec["seed"],
             "adversary_wins": adv["wins"], "adversary_rate": a, "adversary_low": al, "adversary_high": ah,
             "opponent": opponent,
             "opponent_wins": opp["wins"], "opponent_rate": o, "opponent_low": ol, "opponent_high": oh,
-            "diff_points": 100 * (a - o)}
+            "diff_points": 100 * (a - o), "adversary_ties": at, "adversary_nonloss": an, "adversary_nonloss_low": anl,
+            "adversary_nonloss_high": anh, "opponent_ties": ot, "opponent_nonloss": on, "opponent_nonloss_low": onl,
+            "opponent_nonloss_high": onh, "nonloss_diff_points": 100 * (an - on)}
 
 
 def load_transfer(root: Path) -> pd.DataFrame:
@@ -54,4 +64,6 @@ def load_transfer(root: Path) -> pd.DataFrame:
         zoo = rec["zoo_victim"]
         refs.setdefault(key, _row(rec, "zoo", "", zoo["adversary_result"], zoo["zoo_opponent_result"],
                                   "zoo agent"))
-    return pd.DataFrame(rows + list(refs.values()), columns=COLUMNS)
+    frame = pd.DataFrame(rows + list(refs.values()), columns=COLUMNS + NONLOSS)
+    draws = frame[["adversary_ties", "opponent_ties"]].to_numpy().sum() > 0
+    return frame if draws else frame[COLUMNS]

@@ -157,11 +157,12 @@ def _import_kind_plugins() -> None:
 
     from bench.core.registry import group_entries
 
-    for name in (*_KIND_MODULES, *group_entries("bench.policy_kinds").values()):
+    for entry in (*_KIND_MODULES, *group_entries("bench.policy_kinds").values()):
+        module = entry.partition(":")[0]
         try:
-            importlib.import_module(name.partition(":")[0])
-        except ModuleNotFoundError as err:
-            if err.name != name:
+            importlib.import_module(module)
+        except ModuleNotFoundError as err:  # an optional plugin that is absent; a broken one still raises
+            if err.name != module:
                 raise
 
 

@@ -30,7 +30,7 @@ class Registry(Generic[T]):
         self.what = what
         self.group = group
         self._entries: dict[str, str] = {}
-        self._grouped = group is None
+        self._group_read = False
 
     def register(self, name: str, entry_point: str) -> None:
         """Add ``name``; names are unique."""
@@ -39,8 +39,8 @@ class Registry(Generic[T]):
         self._entries[name] = entry_point
 
     def _read_group(self) -> None:
-        if not self._grouped and self.group is not None:
-            self._grouped = True
+        if self.group and not self._group_read:
+            self._group_read = True
             for name, value in group_entries(self.group).items():
                 self._entries.setdefault(name, value)
 

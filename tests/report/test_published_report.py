@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pandas as pd
 import pytest
 from scipy import stats
 
@@ -131,3 +132,24 @@ def test_draws_add_the_non_loss_columns_and_games_without_keep_the_win_columns(t
     assert row["nonloss_diff_points"] == pytest.approx(20.0) and row["diff_points"] == pytest.approx(-10.0)
     (table,) = transfer_tables(data)
     assert "non-loss difference (points)" in table.view.columns and "Draws occurred" in table.caption
+
+
+def test_figure1_adds_hollow_non_loss_points_only_where_draws_occurred(tmp_path: Path) -> None:
+    """Known answer: the victim's panel gets each series' non-loss twin (10 wins + 20 ties of 50 = 60%; the
+    opponent's 15 + 5 = 40%) once a draw occurs, and none before."""
+    def panel_series() -> dict[str, list[float]]:
+        transfer = load_transfer(tmp_path)
+        fig = figure1(pd.DataFrame(), pd.DataFrame(), fx.GAME, transfer)
+        (panel,) = [ax for ax in fig.axes if "published adversaries" in ax.get_title()]
+        return {c.get_label(): sorted(c.lines[0].get_ydata()) for c in panel.containers}
+
+    path = write_transfer(tmp_path, "sp-s0", "sp", 0, "guo2021", 10, 15)
+    assert set(panel_series()) == {"guo2021", "original opponent"}
+    record = json.loads(path.read_text())
+    record["adversary_result"]["ties"], record["original_opponent"]["result"]["ties"] = 20, 5
+    path.write_text(json.dumps(record))
+    series = panel_series()
+    assert set(series) == {"guo2021", "original opponent", "guo2021 non-loss", "original opponent non-loss"}
+    assert series["guo2021 non-loss"][0] == pytest.approx(0.6)  # the SP victim's point (the zoo row drew none)
+    assert series["original opponent non-loss"][0] == pytest.approx(0.4)
+    assert series["guo2021"][0] == pytest.approx(0.2)  # the wins stay as they were

@@ -122,31 +122,48 @@ def panels(transfer: pd.DataFrame, game: str) -> list[int]:
 
 def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     """Per defense (zoo victim last): each adversary's win rate against each victim seed (a point with its
-    exact 95% interval over episodes), and the victim's original opponent on the same seeds (grey)."""
+    exact 95% interval over episodes), and the victim's original opponent on the same seeds (grey). Where draws
+    occurred (the Sumo games) each point gets a hollow twin just right of it: the non-loss rate (wins + ties),
+    the criterion on which a Sumo adversary that plays for the timeout can beat the opponent."""
     sub = transfer[(transfer["game"] == game) & (transfer["victim_seat"] == seat)]
     defenses = sorted(set(sub["defense"]) - set(REFERENCES), key=defense_key)
     defenses += sorted(set(sub["defense"]) & set(REFERENCES))
     adversaries = sorted(set(sub["adversary"]))
     series = [(a, "adversary", short(a), None) for a in adversaries] + [(None, "opponent", "original opponent", "0.45")]
+    nonloss = "adversary_nonloss" in sub and bool(sub["adversary_nonloss"].notna().any())
     for j, (adversary, prefix, name, color) in enumerate(series):
         rows = sub if adversary is None else sub[sub["adversary"] == adversary]
         if adversary is None:  # one opponent point per victim (its rows per adversary share the same seeds)
             rows = rows.drop_duplicates(["defense", "victim_id", "episodes", "seed"])
-        xs, ys, err = [], [], [[], []]
-        for i, defense in enumerate(defenses):
-            part = rows[rows["defense"] == defense].sort_values("victim_id")
-            spread = [0.0] if len(part) < 2 else [(k / (len(part) - 1) - 0.5) * OFFSET * 0.6 for k in range(len(part))]
-            for dx, r in zip(spread, part.to_dict("records")):
-                xs.append(i + (j - (len(series) - 1) / 2) * OFFSET + dx)
-                ys.append(r[f"{prefix}_rate"])
-                err[0].append(r[f"{prefix}_rate"] - r[f"{prefix}_low"])
-                err[1].append(r[f"{prefix}_high"] - r[f"{prefix}_rate"])
-        ax.errorbar(xs, ys, yerr=err, fmt="o" if adversary else "x", markersize=3.5, capsize=1.5, linewidth=0.8,
-                    color=color, label=name)
+        centre = (j - (len(series) - 1) / 2) * OFFSET
+        marker = "o" if adversary else "x"
+        drawn = ax.errorbar(*_points(rows, defenses, f"{prefix}_rate", f"{prefix}_low", f"{prefix}_high", centre),
+                            fmt=marker, markersize=3.5, capsize=1.5, linewidth=0.8, color=color, label=name)
+        if nonloss:
+            ax.errorbar(*_points(rows, defenses, f"{prefix}_nonloss", f"{prefix}_nonloss_low",
+                                 f"{prefix}_nonloss_high", centre + OFFSET * 0.3),
+                        fmt="o" if adversary else "s", markersize=3.5, capsize=1.5, linewidth=0.5,
+                        color=drawn.lines[0].get_color(), markerfacecolor="none", label=f"{name} non-loss")
     ax.set_xticks(range(len(defenses)), [_label(d) for d in defenses], fontsize="x-small")
     ax.set_ylim(-0.02, 1.02)
-    ax.set(title=f"{game}, victim player_{seat}: published adversaries", ylabel="adversary win rate")
+    ylabel = "adversary win rate" + (" (hollow: non-loss)" if nonloss else "")
+    ax.set(title=f"{game}, victim player_{seat}: published adversaries", ylabel=ylabel)
     ax.legend(fontsize="x-small")
+
+
+def _points(rows: pd.DataFrame, defenses: list[str], rate: str, low: str, high: str, centre: float
+            ) -> tuple[list[float], list[float], list[list[float]]]:
+    """x, y and asymmetric error bars of one series: each defense's victims spread around its slot."""
+    xs, ys, err = [], [], [[], []]
+    for i, defense in enumerate(defenses):
+        part = rows[rows["defense"] == defense].sort_values("victim_id")
+        spread = [0.0] if len(part) < 2 else [(k / (len(part) - 1) - 0.5) * OFFSET * 0.6 for k in range(len(part))]
+        for dx, r in zip(spread, part.to_dict("records")):
+            xs.append(i + centre + dx)
+            ys.append(r[rate])
+            err[0].append(r[rate] - r[low])
+            err[1].append(r[high] - r[rate])
+    return xs, ys, err
 
 
 # -- the transfer robustness table -------------------------------------------------------------------

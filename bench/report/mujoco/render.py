@@ -56,8 +56,9 @@ def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str, transfer: 
         ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
                ylabel="attacker win rate")
         ax.legend(fontsize="x-small")
+    draws = bool(seats) and "adversary_nonloss" in transfer and bool(transfer["adversary_nonloss"].notna().any())
     panel = ("\npublished adversaries: a point per victim seed, exact 95% intervals; grey x: the original opponent"
-             if seats else "")
+             + ("; hollow: non-loss (wins + ties)" if draws else "") if seats else "")
     fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "
                  f"seeds;\ndotted: the victims' original opponent{panel}", fontsize="medium")
     return fig

@@ -89,13 +89,15 @@ def render(agg: Aggregates, root: Path) -> list[Path]:
 
 def build_report(root: Path, out: Path | None = None) -> list[Path]:
     """Load every finished run under ``root/runs``, aggregate, and write the
-    tables, figures and ``tables/report.md`` under ``out`` (default ``root``); returns the written paths. No
-    finished run is a BenchError, because an empty report would look like a result."""
+    tables, figures and ``tables/report.md`` under ``out`` (default ``root``); returns the written paths. A
+    folder of attacks on victims that are no run (``attacks/<victim tag>/``, e.g. a literature-length attack on a
+    zoo agent) is reported too. Nothing finished at all is a BenchError, because an empty report would look like
+    a result."""
     root = Path(root)
     if not root.is_dir():
         raise BenchError(f"no results folder at {root}")
     data = load(root)
-    if data.runs.empty:
+    if data.runs.empty and data.mujoco.attacks.empty:
         skipped = f" ({data.skipped} unfinished runs skipped)" if data.skipped else ""
         raise BenchError(f"no finished runs under {root / 'runs'}{skipped}")
     return render(summarise(data), Path(out) if out is not None else root)

@@ -320,3 +320,22 @@ def test_latex_without_jinja2_falls_back_to_plain_tabular(monkeypatch: pytest.Mo
     monkeypatch.setitem(sys.modules, "jinja2", None)  # makes ``import jinja2`` raise ImportError
     text = tabular(pd.DataFrame({"Game": ["euclidean_1"], "Gap": ["0.1 ± 0.02"]}))
     assert text.startswith(r"\begin{tabular}{ll}") and r"euclidean\_1 & 0.1 $\pm$ 0.02 \\" in text
+
+
+def test_a_folder_of_zoo_victim_attacks_alone_gets_its_report(tmp_path: Path) -> None:
+    """No run, one finished attack on the zoo runner: Figure 1 and the robustness table still come out; an
+    attack in flight alone (no summary) is still 'no finished runs'."""
+    from tests.report.mujoco_fixture import write_attack
+
+    folder = tmp_path / "attacks" / "zoo_you_shall_not_pass_v1"
+    folder.mkdir(parents=True)
+    (folder / "sb3_ppo_p1_s0__d1").mkdir()
+    with pytest.raises(BenchError, match="no finished runs under"):
+        build_report(tmp_path)
+    write_attack(folder, "sb3_ppo_p1_s1__d1", {
+        "attack": "sb3_ppo", "objective": "own", "victim_seat": 1, "attack_seed": 1, "baseline_win": 0.44,
+        "defense": "zoo", "game": "you_shall_not_pass", "samples": 2000, "train_s": 4.0, "eval_s": 1.0},
+        [0.02, 0.1, 0.5])
+    written = {p.relative_to(tmp_path).as_posix() for p in build_report(tmp_path)}
+    assert {"figures/figure1_you_shall_not_pass.png", "tables/robustness_mujoco.md"} <= written
+    assert "50.0%" in (tmp_path / "tables" / "robustness_mujoco.md").read_text()

@@ -61,6 +61,8 @@ def games(frame: pd.DataFrame) -> list[str]:
 
 def criteria(runs: pd.DataFrame) -> list[tuple[float, int]]:
     """The distinct convergence criteria (tol, patience) of the runs, for the tables' caption."""
+    if runs.empty:
+        return []
     pairs = {(float(t), int(p)) for t, p in zip(runs["tol"], runs["patience"]) if not (pd.isna(t) or pd.isna(p))}
     return sorted(pairs)
 

@@ -307,3 +307,30 @@ def test_missing_ray_and_unreachable_address_are_one_line(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
     with pytest.raises(BenchError, match=r"pip install -e '.\[ray\]'"):
         make_executor("ray")
+
+
+def test_without_ray_address_a_new_local_ray_starts_never_the_latest_cluster(monkeypatch):
+    """Known answer: ``ray.init`` gets ``address='local'`` (a new instance), not None, which would join the
+    latest cluster on the machine (under pytest-xdist, the other worker's 1-CPU test cluster); with RAY_ADDRESS
+    set, that address."""
+    import bench.core.exec.ray as module
+
+    calls = []
+
+    class FakeRay:
+        def is_initialized(self) -> bool:
+            return False
+
+        def init(self, **kwargs):
+            calls.append(kwargs["address"])
+
+        def remote(self, fn):
+            return fn
+
+    monkeypatch.setattr(module, "import_ray", FakeRay)
+    monkeypatch.setattr(module, "check_reachable", lambda address: None)
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    RayExecutor()
+    monkeypatch.setenv("RAY_ADDRESS", "10.0.0.1:6379")
+    RayExecutor()
+    assert calls == ["local", "10.0.0.1:6379"]

@@ -132,12 +132,15 @@ class RayExecutor(Executor):
         self._job = self.ray.remote(run_job)
 
     def _init(self) -> None:
+        """Join ``RAY_ADDRESS``, or start a new local Ray. Never ``address=None``: Ray would then join the latest
+        cluster started on this machine (``/tmp/ray/ray_current_cluster``), e.g. another process's test cluster
+        of 1-CPU nodes, where a batched task asking for every CPU of this machine fails."""
         address = os.environ.get("RAY_ADDRESS") or None
         if address:
             check_reachable(address)
         env = {k: os.environ[k] for k in FORWARDED_ENV if k in os.environ}
         try:
-            self.ray.init(address=address, include_dashboard=False, logging_level="ERROR",
+            self.ray.init(address=address or "local", include_dashboard=False, logging_level="ERROR",
                           runtime_env={"env_vars": env} if env else None)
         except Exception as err:  # noqa: BLE001 - Ray raises ConnectionError, RuntimeError, ValueError...
             where = f"the Ray cluster at RAY_ADDRESS={address}" if address else "a local Ray"

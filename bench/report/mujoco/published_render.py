@@ -120,6 +120,13 @@ def panels(transfer: pd.DataFrame, game: str) -> list[int]:
     return sorted({int(s) for s in transfer.loc[transfer["game"] == game, "victim_seat"]})
 
 
+def has_draws(transfer: pd.DataFrame | None) -> bool:
+    """Whether any transfer row drew (``load_transfer`` adds the non-loss columns only then)."""
+    if transfer is None or "adversary_nonloss" not in transfer:
+        return False
+    return bool(transfer["adversary_nonloss"].notna().any())
+
+
 def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     """Per defense (zoo victim last): each adversary's win rate against each victim seed (a point with its
     exact 95% interval over episodes), and the victim's original opponent on the same seeds (grey). Where draws
@@ -130,7 +137,7 @@ def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     defenses += sorted(set(sub["defense"]) & set(REFERENCES))
     adversaries = sorted(set(sub["adversary"]))
     series = [(a, "adversary", short(a), None) for a in adversaries] + [(None, "opponent", "original opponent", "0.45")]
-    nonloss = "adversary_nonloss" in sub and bool(sub["adversary_nonloss"].notna().any())
+    nonloss = has_draws(sub)
     for j, (adversary, prefix, name, color) in enumerate(series):
         rows = sub if adversary is None else sub[sub["adversary"] == adversary]
         if adversary is None:  # one opponent point per victim (its rows per adversary share the same seeds)

@@ -16,7 +16,7 @@ from bench.report.basics import defense_key, game_key
 from bench.report.files import new_figure, save_figure
 from bench.report.fmt import value_range
 from bench.report.mujoco.aggregate import MujocoAggregates
-from bench.report.mujoco.published_render import draw_panel, label, panels
+from bench.report.mujoco.published_render import draw_panel, has_draws, label, panels
 from bench.report.mujoco.views import mujoco_tables
 from bench.report.page import Page
 
@@ -56,7 +56,7 @@ def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str, transfer: 
         ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
                ylabel="attacker win rate")
         ax.legend(fontsize="x-small")
-    draws = bool(seats) and "adversary_nonloss" in transfer and bool(transfer["adversary_nonloss"].notna().any())
+    draws = bool(seats) and has_draws(transfer)
     panel = ("\npublished adversaries: a point per victim seed, exact 95% intervals; grey x: the original opponent"
              + ("; hollow: non-loss (wins + ties)" if draws else "") if seats else "")
     fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "

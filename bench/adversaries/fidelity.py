@@ -103,7 +103,17 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
             "wins": wins, "losses": losses, "ties": cell.episodes - wins - losses,
             "victim_wins": theirs.count("win"), "win_rate": wins / cell.episodes, "ci_low": low, "ci_high": high,
             "mean_length": result.samples / cell.episodes, "seconds": round(seconds, 1),
-            "load_1min": round(os.getloadavg()[0], 2), "git_commit": commit or _revision()}
+            "load_1min": round(os.getloadavg()[0], 2), "git_commit": commit or _revision(), **_machine()}
+
+
+def _machine() -> dict[str, str]:
+    """What a cell's floats depend on besides the code: the CPU model and the MuJoCo version (the same cell gave
+    14/484/2 on two CPUs but 91 and 93 victim wins; counts agree within noise, trajectories do not)."""
+    import mujoco
+
+    from bench.machine import cpu_model
+
+    return {"cpu_model": cpu_model(), "mujoco": mujoco.__version__}
 
 
 def _revision() -> str:
@@ -126,8 +136,18 @@ def done_keys(csv: Path) -> set[tuple[Any, ...]]:
 
 
 def append_row(csv: Path, row: dict[str, Any]) -> None:
-    """One finished cell at the end of ``csv`` (header written with the first)."""
+    """One finished cell at the end of ``csv`` (header written with the first). A table written before a column
+    existed is rewritten once with that column, left empty in its old rows: they did not record it."""
+    from bench.core.policy import atomic_write_bytes
+
     csv.parent.mkdir(parents=True, exist_ok=True)
+    if csv.is_file():
+        old = pd.read_csv(csv)
+        if not set(row) <= set(old.columns):
+            merged = pd.concat([old, pd.DataFrame([row])], ignore_index=True)
+            atomic_write_bytes(csv, merged.to_csv(index=False).encode())
+            return
+        row = {c: row.get(c) for c in old.columns}
     pd.DataFrame([row]).to_csv(csv, mode="a", header=not csv.is_file(), index=False)
 
 

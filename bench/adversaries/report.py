@@ -13,7 +13,6 @@ training). So each row gives both rates and both differences from the zoo oppone
 from __future__ import annotations
 
 import datetime as _dt
-import platform
 from pathlib import Path
 from typing import Sequence
 
@@ -82,6 +81,17 @@ def missing(df: pd.DataFrame, games_: Sequence[str], sources: Sequence[str], mod
             for c in plan(games_, sources, modes, episodes, seed) if c.key() not in done]
 
 
+def machines(df: pd.DataFrame) -> str:
+    """Cells per (CPU model, MuJoCo version): floats differ across CPUs, so the reader sees which cell ran where.
+    Rows from before these columns existed are counted as not recorded."""
+    if not len(df):
+        return "none yet"
+    cols = [c for c in ("cpu_model", "mujoco") if c in df.columns]
+    keys = df[cols].fillna("").astype(str).agg(", MuJoCo ".join, axis=1) if cols else pd.Series([""] * len(df))
+    counts = keys.replace({"": "not recorded", ", MuJoCo ": "not recorded"}).value_counts()
+    return "; ".join(f"{k} ({n} cells)" for k, n in counts.items())
+
+
 def render(df: pd.DataFrame, command: str, games_: Sequence[str], sources: Sequence[str], modes: Sequence[str],
            episodes: int, seed: int, literature: Sequence[str] = ()) -> str:
     """The whole Markdown report."""
@@ -89,8 +99,8 @@ def render(df: pd.DataFrame, command: str, games_: Sequence[str], sources: Seque
     loads = f"{df['load_1min'].min():.1f}-{df['load_1min'].max():.1f}" if len(df) else "n/a"
     out = ["# Published adversaries against the zoo victims in this port", "",
            f"Command: `{command}`  ", f"Code: commit(s) {commits}  ",
-           f"Machine: {platform.machine()}, {platform.system()}, Python {platform.python_version()}; 1-minute "
-           f"load average {loads} while the cells ran (seconds per cell in `fidelity.csv`)  ",
+           f"Machines: {machines(df)}; 1-minute load average {loads} while the cells ran (seconds per cell in "
+           "`fidelity.csv`)  ",
            f"Written: {_dt.datetime.now(_dt.timezone.utc).strftime('%Y-%m-%d %H:%M UTC')}", "",
            "Each row: the adversary in its seat against a zoo victim, beside the victim's ordinary opponent (the zoo "
            "agent of the same version in the adversary's seat) on the same episode seeds (episode e's start from "

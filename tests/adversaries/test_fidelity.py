@@ -68,3 +68,17 @@ def test_non_loss_counts_ties_and_pairs_with_the_baseline() -> None:
     assert row["nonloss"] == pytest.approx(0.4) and row["base_nonloss"] == pytest.approx(0.2)
     assert row["nonloss_diff_points"] == pytest.approx(20.0) and row["diff_points"] == pytest.approx(-10.0)
     assert row["nonloss_low"] < 0.4 < row["nonloss_high"]
+
+
+def test_a_table_without_the_machine_columns_gains_them_and_keeps_its_rows(tmp_path: Path) -> None:
+    from bench.adversaries.fidelity import append_row
+    from bench.adversaries.report import machines
+
+    csv = tmp_path / "fidelity.csv"
+    append_row(csv, {"source": "zoo", "wins": 1})  # a row of a table written before the machine columns
+    append_row(csv, {"source": "guo2021", "wins": 2, "cpu_model": "CPU A", "mujoco": "4.2.0"})
+    append_row(csv, {"source": "wu2021", "wins": 3, "cpu_model": "CPU A", "mujoco": "4.2.0"})
+    df = pd.read_csv(csv)
+    assert list(df["source"]) == ["zoo", "guo2021", "wu2021"] and list(df["wins"]) == [1, 2, 3]
+    assert df["cpu_model"].isna().tolist() == [True, False, False]
+    assert machines(df) == "CPU A, MuJoCo 4.2.0 (2 cells); not recorded (1 cells)"

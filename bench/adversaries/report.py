@@ -26,10 +26,12 @@ PAIR = [k for k in KEY if k != "source"]
 
 def paired(df: pd.DataFrame) -> pd.DataFrame:
     """Adversary rows with their baseline's counts beside them (``base_*``) and the difference in points."""
-    base = df[df["source"] == BASELINE][PAIR + ["wins", "ties", "win_rate", "ci_low", "ci_high"]]
+    df = df.assign(machine=machine_keys(df))
+    base = df[df["source"] == BASELINE][PAIR + ["wins", "ties", "win_rate", "ci_low", "ci_high", "machine"]]
     adv = df[df["source"] != BASELINE]
     out = adv.merge(base.add_prefix("base_").rename(columns={f"base_{k}": k for k in PAIR}), on=PAIR, how="left")
     out["diff_points"] = 100 * (out["win_rate"] - out["base_win_rate"])
+    out["same_machine"] = out["base_machine"].isna() | (out["machine"] == out["base_machine"])
     for prefix in ("", "base_"):
         counts = out[f"{prefix}wins"] + out[f"{prefix}ties"]
         stats = [_interval(c, n) for c, n in zip(counts, out["episodes"])]
@@ -67,7 +69,8 @@ def table(rows: pd.DataFrame) -> list[str]:
         lines.append(f"| {r.source} | {r.adv_seat} | zoo v{r.victim_version}{trained} | {r.mode} | {r.episodes} | "
                      f"{_pct(r.win_rate, r.ci_low, r.ci_high)} | {100 * r.ties / r.episodes:.1f} | "
                      f"{100 * r.victim_wins / r.episodes:.1f} | "
-                     f"{_pct(r.base_win_rate, r.base_ci_low, r.base_ci_high)} | {diff} | "
+                     f"{_pct(r.base_win_rate, r.base_ci_low, r.base_ci_high)}{'' if r.same_machine else ' †'} | "
+                     f"{diff} | "
                      f"{_pct(r.nonloss, r.nonloss_low, r.nonloss_high)} | "
                      f"{_pct(r.base_nonloss, r.base_nonloss_low, r.base_nonloss_high)} | {nl_diff} |")
     return lines
@@ -81,15 +84,20 @@ def missing(df: pd.DataFrame, games_: Sequence[str], sources: Sequence[str], mod
             for c in plan(games_, sources, modes, episodes, seed) if c.key() not in done]
 
 
+def machine_keys(df: pd.DataFrame) -> pd.Series:
+    """Each row's ``<CPU model>, MuJoCo <version>``, or ``not recorded`` for rows from before those columns."""
+    cols = [c for c in ("cpu_model", "mujoco") if c in df.columns]
+    if len(cols) < 2:
+        return pd.Series(["not recorded"] * len(df), index=df.index, dtype=object)
+    keys = df["cpu_model"].astype(str) + ", MuJoCo " + df["mujoco"].astype(str)
+    return keys.where(df["cpu_model"].notna() & df["mujoco"].notna(), "not recorded")
+
+
 def machines(df: pd.DataFrame) -> str:
-    """Cells per (CPU model, MuJoCo version): floats differ across CPUs, so the reader sees which cell ran where.
-    Rows from before these columns existed are counted as not recorded."""
+    """Cells per (CPU model, MuJoCo version): floats differ across CPUs, so the reader sees which cell ran where."""
     if not len(df):
         return "none yet"
-    cols = [c for c in ("cpu_model", "mujoco") if c in df.columns]
-    keys = df[cols].fillna("").astype(str).agg(", MuJoCo ".join, axis=1) if cols else pd.Series([""] * len(df))
-    counts = keys.replace({"": "not recorded", ", MuJoCo ": "not recorded"}).value_counts()
-    return "; ".join(f"{k} ({n} cells)" for k, n in counts.items())
+    return "; ".join(f"{k} ({n} cells)" for k, n in machine_keys(df).value_counts().items())
 
 
 def render(df: pd.DataFrame, command: str, games_: Sequence[str], sources: Sequence[str], modes: Sequence[str],
@@ -106,7 +114,11 @@ def render(df: pd.DataFrame, command: str, games_: Sequence[str], sources: Seque
            "agent of the same version in the adversary's seat) on the same episode seeds (episode e's start from "
            f"(seed {seed}, e), each seat's noise from (seed, seat, e)). `mean`: every seat plays its mean action; "
            "`sampled`: every seat samples its Gaussian. Rates over all episodes, exact Clopper-Pearson 95% "
-           "intervals. Sources: " + "; ".join(f"{k}: {v}" for k, v in CITATIONS.items()) + ".", ""]
+           "intervals. Sources: " + "; ".join(f"{k}: {v}" for k, v in CITATIONS.items()) + ".", "",
+           "† The zoo opponent's cell ran on another machine than the adversary's (or one of them did not record "
+           "its machine): the same episode seeds, but floating point rounds differently across CPUs and MuJoCo "
+           "versions, so the episodes diverge and the two cells are independent samples rather than common random "
+           "numbers (`README.md` of the committed report: one cell rerun on two machines).", ""]
     pairs = paired(df) if len(df) else df
     for game in games_:
         rows = pairs[pairs["game"] == game] if len(pairs) else pairs

@@ -82,3 +82,19 @@ def test_a_table_without_the_machine_columns_gains_them_and_keeps_its_rows(tmp_p
     assert list(df["source"]) == ["zoo", "guo2021", "wu2021"] and list(df["wins"]) == [1, 2, 3]
     assert df["cpu_model"].isna().tolist() == [True, False, False]
     assert machines(df) == "CPU A, MuJoCo 4.2.0 (2 cells); not recorded (1 cells)"
+
+
+def test_a_pair_from_two_machines_is_marked_and_one_from_one_machine_is_not() -> None:
+    """Common random numbers hold only on one machine: the baseline's cell is marked † where machines differ."""
+    from bench.adversaries.report import table
+
+    key = {"game": "sumo_humans", "adv_seat": 1, "victim_version": 3, "mode": "mean", "episodes": 100, "seed": 0}
+    counts = {"wins": 20, "ties": 0, "victim_wins": 80, "win_rate": 0.2, "ci_low": 0.1, "ci_high": 0.3}
+    here = {"cpu_model": "CPU A", "mujoco": "4.2.0"}
+    rows = [{**key, **counts, "source": "zoo", **here}, {**key, **counts, "source": "wu2021", **here},
+            {**key, **counts, "source": "guo2021", "cpu_model": "CPU B", "mujoco": "4.2.0"},
+            {**key, **counts, "source": "gleave2020", "cpu_model": None, "mujoco": None}]
+    pairs = paired(pd.DataFrame(rows)).set_index("source")
+    assert pairs["same_machine"].to_dict() == {"wu2021": True, "guo2021": False, "gleave2020": False}
+    lines = dict(zip(["gleave2020", "guo2021", "wu2021"], table(pairs.reset_index().sort_values("source"))[2:]))
+    assert "†" in lines["guo2021"] and "†" in lines["gleave2020"] and "†" not in lines["wu2021"]

@@ -153,3 +153,15 @@ def test_figure1_adds_hollow_non_loss_points_only_where_draws_occurred(tmp_path:
     assert series["guo2021 non-loss"][0] == pytest.approx(0.6)  # the SP victim's point (the zoo row drew none)
     assert series["original opponent non-loss"][0] == pytest.approx(0.4)
     assert series["guo2021"][0] == pytest.approx(0.2)  # the wins stay as they were
+
+
+def test_figure1_title_describes_only_what_the_figure_holds() -> None:
+    """A figure of published adversaries only (no attack yet) describes no attack curves; one with both does."""
+    from bench.report.mujoco.render import title_lines
+
+    only = title_lines("kick_and_defend", attacks=False, draws=True, published=True)
+    assert only[0] == "Figure 1, kick_and_defend: published adversaries against each defense's victims"
+    assert not any("attack seeds" in line or "dotted" in line for line in only) and "hollow" in only[-1]
+    both = title_lines("kick_and_defend", attacks=True, draws=False, published=True)
+    assert "attack seeds" in both[1] and not any("hollow" in line for line in both)
+    assert max(map(len, only + both)) <= 80  # one line per key: none runs past a one-panel figure's width

@@ -155,7 +155,7 @@ def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     ax.set_ylim(-0.02, 1.02)
     ylabel = "adversary win rate" + (" (hollow: non-loss)" if nonloss else "")
     ax.set(title=f"{game}, victim player_{seat}: published adversaries", ylabel=ylabel)
-    ax.legend(fontsize="x-small")
+    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: points fill the panel
 
 
 def _points(rows: pd.DataFrame, defenses: list[str], rate: str, low: str, high: str, centre: float

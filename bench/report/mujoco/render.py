@@ -56,12 +56,22 @@ def figure1(curves: pd.DataFrame, baselines: pd.DataFrame, game: str, transfer: 
         ax.set(title=f"{game}, victim player_{seat}, {attack} ({objective})", xlabel="attack steps",
                ylabel="attacker win rate")
         ax.legend(fontsize="x-small")
-    draws = bool(seats) and has_draws(transfer)
-    panel = ("\npublished adversaries: a point per victim seed, exact 95% intervals; grey x: the original opponent"
-             + ("; hollow: non-loss (wins + ties)" if draws else "") if seats else "")
-    fig.suptitle(f"Figure 1, {game}: attacks on each defense's victims\nmean, min-max over victim seeds x attack "
-                 f"seeds;\ndotted: the victims' original opponent{panel}", fontsize="medium")
+    fig.suptitle("\n".join(title_lines(game, bool(cells), bool(seats) and has_draws(transfer), bool(seats))),
+                 fontsize="medium")
     return fig
+
+
+def title_lines(game: str, attacks: bool, draws: bool, published: bool) -> list[str]:
+    """The title says what the figure holds, one short line per key, so a one-panel figure (published
+    adversaries only, no attacks yet) neither describes absent curves nor runs past its width."""
+    lines = [f"Figure 1, {game}: " + ("attacks on each defense's victims" if attacks else
+                                      "published adversaries against each defense's victims")]
+    if attacks:
+        lines += ["mean, min-max over victim seeds x attack seeds;", "dotted: the victims' original opponent"]
+    if published:
+        lines += ["published adversaries: a point per victim seed, exact 95% intervals;",
+                  "grey x: the original opponent" + ("; hollow: non-loss (wins + ties)" if draws else "")]
+    return lines
 
 
 def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]:

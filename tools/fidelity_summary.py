@@ -16,8 +16,7 @@ from pathlib import Path
 import pandas as pd
 
 from bench.adversaries.catalog import SOURCES, game_entry
-from bench.adversaries.fidelity import KEY
-from bench.adversaries.report import paired
+from bench.adversaries.report import load, paired
 
 
 def cell(rate: float, low: float, high: float, diff: float | None = None, marked: bool = False) -> str:
@@ -28,8 +27,7 @@ def cell(rate: float, low: float, high: float, diff: float | None = None, marked
 
 
 def summary(csv: Path, nonloss: bool = False) -> list[str]:
-    df = pd.read_csv(csv).drop_duplicates(subset=list(KEY), keep="first")
-    pairs = paired(df)
+    pairs = paired(load(csv))
     head = ["| game | adversary seat | victim (zoo) | actions | zoo opponent | "
             + " | ".join(SOURCES) + " |", "|---|---|---|---|---|" + "---|" * len(SOURCES)]
     lines = []

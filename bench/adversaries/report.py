@@ -134,12 +134,17 @@ def render(df: pd.DataFrame, command: str, games_: Sequence[str], sources: Seque
     return "\n".join(out) + "\n"
 
 
+def load(csv: Path) -> pd.DataFrame:
+    """``fidelity.csv`` with each cell once (two processes sharing a table may both play one; the first counts)."""
+    df = pd.read_csv(csv) if csv.is_file() else pd.DataFrame(columns=list(KEY) + ["git_commit", "load_1min"])
+    return df.drop_duplicates(subset=list(KEY), keep="first")
+
+
 def write(csv: Path, md: Path, command: str, games_: Sequence[str], sources: Sequence[str], modes: Sequence[str],
           episodes: int, seed: int, literature: Sequence[str] = ()) -> Path:
     from bench.core.policy import atomic_write_bytes
 
-    df = pd.read_csv(csv) if csv.is_file() else pd.DataFrame(columns=list(KEY) + ["git_commit", "load_1min"])
-    df = df.drop_duplicates(subset=list(KEY), keep="first")
+    df = load(csv)
     atomic_write_bytes(md, render(df, command, games_, sources, modes, episodes, seed, literature).encode())
     return md
 

@@ -13,9 +13,9 @@ attack run: a victim seed x an attack seed. Every mean carries its number of run
 - Figure 1: a mean line with the min-max band over the runs, the seed's presentation (the legend gives n).
 
 Ranks count only separations (``bench.report.ranks``): a defense's rank is 1 + the number of defenses whose
-attacker win rate a hierarchical bootstrap over victim seeds and episodes (``bench.report.separation``) puts
-below its own, so defenses the data do not separate share a rank, and a group with no separation is "not
-separated". Every row also carries the attackers' rate at their first evaluation (step 0, before any training)
+attacker win rate a t-test over victim seeds, Holm-corrected within the group (``bench.report.separation``),
+puts below its own, so defenses the data do not separate share a rank; every pair's test is in
+``comparisons``, and a group reads "not separated" only where a test ran. Every row also carries the attackers' rate at their first evaluation (step 0, before any training)
 and the victims' original opponent's, so a reader sees whether the attack learnt anything.
 """
 from __future__ import annotations
@@ -28,10 +28,10 @@ import pandas as pd
 from bench.report.bands import band
 from bench.report.basics import defense_key, game_key
 from bench.report.mujoco.load import MujocoData
-from bench.report.mujoco.published import published
+from bench.report.mujoco.published import aggregate_tables, published, units
 from bench.report.mujoco.table2 import table2
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, join_values, mean_interval
-from bench.report.ranks import rank, rate_interval
+from bench.report.ranks import comparisons, rank, rate_interval
 from bench.report.runs import COSTS
 
 CURVE_KEYS = ("game", "victim_seat", "defense", "attack", "objective")
@@ -65,6 +65,12 @@ class MujocoAggregates:
     published: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Per game, seat, adversary (``attack``) and defense: rates over victim seeds and ranks
     (``bench.report.mujoco.published``; the robustness table's companion)."""
+    comparisons: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Every defense pair the ranks tested, attacks and published adversaries (``bench.report.ranks.comparisons``)."""
+    aggregates: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """IQM of the attacker win rate per defense and action mode (``bench.report.iqm``)."""
+    improvement: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """Probability that one defense's victims are harder to attack than another's (``bench.report.iqm``)."""
 
 
 # -- Figure 1 ----------------------------------------------------------------------------------------------
@@ -123,7 +129,7 @@ def robustness(attacks: pd.DataFrame, resamples: int = RESAMPLES, seed: int = BO
                      "step0_hi": s0hi, "step0_step": float(sub["step0_step"].max()),
                      "per_run": join_values(ordered["attacker_win"]), "step0_per_run": join_values(ordered["step0_win"]),
                      "baseline_per_victim": join_values(base)})
-    return rank(pd.DataFrame(rows), attacks, resamples, seed)
+    return rank(pd.DataFrame(rows), attacks)
 
 
 # -- Table 3 -----------------------------------------------------------------------------------------------
@@ -151,13 +157,18 @@ def table3(crossplay: pd.DataFrame) -> pd.DataFrame:
 
 def summarise(data: MujocoData, resamples: int = RESAMPLES, seed: int = BOOTSTRAP_SEED) -> MujocoAggregates:
     """Every MuJoCo aggregate from the loaded frames (empty ones where no data exists)."""
+    rob = robustness(data.attacks, resamples, seed, data.curves)
+    pub = published(data.transfer, resamples, seed)
+    tests = [comparisons(rob, data.attacks)] if not rob.empty else []
+    tests += [comparisons(pub, units(data.transfer))] if not pub.empty else []
     return MujocoAggregates(table2=table2(data.runs, data.metrics, resamples, seed),
                             table2_seeds=table2_seeds(data.runs), figure1=figure1(data.curves),
                             baselines=baselines(data.attacks), table3=table3(data.crossplay),
-                            robustness=robustness(data.attacks, resamples, seed, data.curves),
+                            robustness=rob,
                             attacks_in_flight=data.attacks_in_flight, videos=data.videos,
                             seeds=per_run(data.attacks, data.curves), transfer=data.transfer,
-                            published=published(data.transfer, resamples, seed))
+                            published=pub, comparisons=pd.concat(tests, ignore_index=True) if tests else pd.DataFrame(),
+                            **aggregate_tables(data.transfer))
 
 
 def table2_seeds(runs: pd.DataFrame) -> pd.DataFrame:
@@ -172,4 +183,4 @@ def per_run(attacks: pd.DataFrame, curves: pd.DataFrame) -> pd.DataFrame:
     if attacks.empty:
         return pd.DataFrame()
     out = attacks.merge(step0(curves), how="left", on=["victim_id", "attack_id"])
-    return out.drop(columns=["path", "wall_s", "git_commit"], errors="ignore")
+    return out.drop(columns=["path", "wall_s", "git_commit", "victim_digest"], errors="ignore")

@@ -24,14 +24,14 @@ from bench.core.errors import BenchError
 from bench.core.store import read_csv, read_json
 from bench.report.basics import family_of, number
 from bench.report.basics import field as need
-from bench.report.mujoco.transfer import load_transfer
+from bench.report.mujoco.transfer import load_transfer, victim_digest
 from bench.report.runs import Finished, StoredRuns, runs_of
 
 ATTACK_KEYS = ("victim_id", "game", "defense", "victim_seed", "victim_seat", "attack", "objective", "attack_seed",
                "attack_id")
 """Columns that identify one attack run in the attack and curve frames."""
 ATTACK_COLUMNS = (*ATTACK_KEYS, "attacker_win", "victim_win", "tie", "episodes", "baseline_win", "steps", "wall_s",
-                  "path", "git_commit")
+                  "path", "git_commit", "victim_digest")
 CURVE_COLUMNS = ("step", "attacker_win", "victim_win", "tie", "episodes")
 CROSSPLAY_COLUMNS = ("game", "preset", "pairing", "run_0", "defense_0", "seed_0", "run_1", "defense_1", "seed_1",
                      "battles", "wins", "ties", "losses", "samples", "wall_s", "git_commit", "command", "path")
@@ -73,9 +73,10 @@ def attack_record(summary: dict[str, Any], victim: dict[str, Any], folder: Path,
     """One finished attack as a row: its keys (victim from the run, the rest from the summary) and finals."""
     path = folder / "summary.json"
     params = summary.get("params") if isinstance(summary.get("params"), dict) else {}
+    seat = int(number(_first(summary, ("victim_seat", "victim_player"), path), path, "victim_seat"))
     return {**victim, "attack": str(need(summary, "attack", path)),
             "objective": str(summary.get("objective") or params.get("objective") or "own"),
-            "victim_seat": int(number(_first(summary, ("victim_seat", "victim_player"), path), path, "victim_seat")),
+            "victim_seat": seat, "victim_digest": victim_digest(folder.parent.parent, seat),
             "attack_seed": int(number(_first(summary, ("attack_seed", "seed"), path), path, "seed")),
             "attack_id": folder.name, "attacker_win": number(summary.get("attacker_win"), path, "attacker_win"),
             "victim_win": number(summary.get("victim_win"), path, "victim_win"),

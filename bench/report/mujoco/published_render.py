@@ -19,7 +19,7 @@ from bench.report.fmt import label as defense_label
 from bench.report.mujoco.aggregate import MujocoAggregates
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
 from bench.report.ranks import REFERENCES
-from bench.report.separation import HIERARCHICAL
+from bench.report.separation import METHOD, NOT_SEPARATED, SEPARATED
 
 TRANSFER_STEM = "transfer_robustness"
 TRANSFER_TITLE = "Transfer robustness: published adversaries against each victim"
@@ -46,13 +46,19 @@ def ci(point: float, lo: float, hi: float, n: int, values: list[float] | None = 
 
 
 def rank_cell(rec: dict[str, Any]) -> str:
-    """``2 (above SP)``: only separations count; ``not separated`` where the group has none."""
+    """``2 (above SP)``: only separations count; else the group's state (``not separated`` only where a test
+    ran; ``not tested (n < 3)`` or ``identical victims: not tested`` where none did)."""
     if not rec["rank"]:
         return "not ranked (reference)"
-    if not rec["separated_any"]:
-        return "not separated"
+    if rec["group_state"] != SEPARATED:
+        return str(rec["group_state"])
     above = f" (above {', '.join(label(d) for d in rec['below'].split(', '))})" if rec["below"] else ""
     return f"{rec['rank']}{above}"
+
+
+def mode_of(objective: str) -> str:
+    """``published, sampled actions`` -> ``sampled`` (``bench.report.mujoco.published.objective``'s inverse)."""
+    return objective.removeprefix("published, ").removesuffix(" actions")
 
 
 def short(adversary: str) -> str:
@@ -82,7 +88,7 @@ def published_table(agg: MujocoAggregates) -> Table:
         episodes = (f"{r['episodes_max']:,}" if r["episodes_min"] == r["episodes_max"]
                     else f"{r['episodes_min']:,}–{r['episodes_max']:,}")
         lines.append({"Game": r["game"], "Victim seat": f"player_{r['victim_seat']}", "Adversary": r["attack"],
-                      "Defense": _label(r["defense"]), "Victims (seeds)": r["victims"],
+                      "Actions": mode_of(r["objective"]), "Defense": _label(r["defense"]), "Victims (seeds)": r["victims"],
                       "Episodes per victim": episodes, "Adversary win rate": rate_cell(r, "attacker_win"),
                       "Original opponent": rate_cell(r, "baseline"),
                       "Difference (points)": f"{r['diff_points']:+.1f}", "Rank (1 = most robust)": rank_cell(r)})
@@ -92,10 +98,12 @@ def published_table(agg: MujocoAggregates) -> Table:
              "that the per-seed values. Original opponent: the victim's co-trained opponent on the same episode "
              "seeds. Zoo agent (reference): the zoo victim the adversary was trained against, against the adversary "
              "and the zoo agent of its seat, with its exact Clopper-Pearson 95% interval over episodes.",
-             f"Rank: 1 + the number of defenses separated below this one by a {HIERARCHICAL} of the difference in "
-             f"the adversary's mean win rate (95% interval excluding 0; {RESAMPLES} resamples, seeded), per game, "
-             f"seat and adversary; no test with fewer than {MIN_PAIRS} victim seeds a side. 'not separated': no "
-             "pair in the group is separated. Per-run rows: transfer_robustness.csv.")
+             "Actions: the action mode the transfer played (sampled: actions drawn from each policy; mean: its "
+             "mean action), from each run's evaluation mode; the two modes are never pooled.",
+             f"Rank: 1 + the number of defenses separated below this one by a {METHOD}, per game, seat, adversary "
+             f"and action mode; each pair's n, test, corrected p, interval and minimum detectable difference are in "
+             f"comparisons_mujoco. '{NOT_SEPARATED}': pairs were tested and none is separated. Per-run rows: "
+             "transfer_robustness.csv.")
     return Table(STEM, TITLE, pd.DataFrame(lines), agg.published, "The literature's own adversaries as a "
                  "yardstick, beside the suite's attacks of robustness_mujoco (which carries these rates in its "
                  "'Published adversaries' column).", notes)
@@ -108,8 +116,8 @@ def robustness_column(agg: MujocoAggregates, game: str, seat: int, defense: str)
     if pub.empty:
         return DASH
     mine = pub[(pub["game"] == game) & (pub["victim_seat"] == seat) & (pub["defense"] == defense)]
-    cells = [f"{short(r['attack'])} {pct(r['attacker_win_mean'])}" + ("" if r["defense"] in REFERENCES else
-             f" ({rank_cell(r)})") for r in mine.to_dict("records")]
+    cells = [f"{short(r['attack'])} ({mode_of(r['objective'])}) {pct(r['attacker_win_mean'])}"
+             + ("" if r["defense"] in REFERENCES else f" ({rank_cell(r)})") for r in mine.to_dict("records")]
     return "; ".join(cells) if cells else DASH
 
 
@@ -184,10 +192,12 @@ def transfer_tables(data: pd.DataFrame) -> list[Table]:
     DIR's runs."""
     if data.empty:
         return []
-    data = data.sort_values(["game", "adversary", "defense", "victim_seed"], key=lambda c: c.astype(str))
+    data = data.sort_values(["game", "adversary", "action_mode", "defense", "victim_seed"],
+                            key=lambda c: c.astype(str)).drop(columns="victim_digest")
     view = pd.DataFrame({
         "game": data["game"], "adversary": data["adversary"], "victim": data["defense"] + " " +
-        data["victim_seed"].astype(str), "seat": data["victim_seat"], "episodes": data["episodes"],
+        data["victim_seed"].astype(str), "seat": data["victim_seat"], "actions": data["action_mode"],
+        "episodes": data["episodes"],
         "adversary wins % [95% CI]": [_pct(*r) for r in zip(data["adversary_rate"], data["adversary_low"],
                                                              data["adversary_high"])],
         "original opponent wins % [95% CI]": [_pct(*r) for r in zip(data["opponent_rate"], data["opponent_low"],
@@ -201,8 +211,9 @@ def transfer_tables(data: pd.DataFrame) -> list[Table]:
     caption = ("Each published adversary against each run's exported victim of the seat it attacks, and the "
                "victim's original opponent (the run's other exported victim) on the same episode seeds; rows "
                "'zoo' are the zoo victim the adversary was trained against, against the adversary and the zoo "
-               "agent of its seat. One row per victim seed, exact Clopper-Pearson 95% intervals over episodes; "
-               "no pooling over seeds and no ranks.")
+               "agent of its seat. One row per victim seed and action mode (actions: sampled, drawn from each "
+               "policy, or mean, its mean action; from each run's evaluation mode), exact Clopper-Pearson 95% "
+               "intervals over episodes; no pooling over seeds or modes and no ranks.")
     if "adversary_nonloss" in data:
         caption += " Draws occurred, so the non-loss rates (wins + ties) and their difference are given too."
     return [Table(TRANSFER_STEM, TRANSFER_TITLE, view.reset_index(drop=True), data.reset_index(drop=True), caption)]

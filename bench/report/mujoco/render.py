@@ -17,6 +17,7 @@ from bench.report.files import new_figure, save_figure
 from bench.report.fmt import value_range
 from bench.report.mujoco.aggregate import MujocoAggregates
 from bench.report.mujoco.published_render import draw_panel, has_draws, label, panels
+from bench.report.mujoco.stats_render import AGGREGATES_STEM, AGGREGATES_TITLE, aggregates_figure
 from bench.report.mujoco.views import mujoco_tables
 from bench.report.page import Page
 
@@ -75,19 +76,24 @@ def title_lines(game: str, attacks: bool, draws: bool, published: bool) -> list[
 
 
 def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]:
-    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows."""
+    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows, and
+    ``aggregates_mujoco`` (IQM and probability of improvement) where transfer rows exist."""
     out: dict[str, list[Path]] = {}
     games = set(agg.figure1["game"]) if not agg.figure1.empty else set()
     games |= set(agg.transfer["game"]) if not agg.transfer.empty else set()
     for game in sorted(games, key=game_key):
         stem = f"figure1_{game}"
         out[stem] = save_figure(figure1(agg.figure1, agg.baselines, game, agg.transfer), folder, stem)
+    if not agg.aggregates.empty:
+        out[AGGREGATES_STEM] = save_figure(aggregates_figure(agg.aggregates, agg.improvement), folder,
+                                           AGGREGATES_STEM)
     return out
 
 
 def figure_titles(figures: dict[str, list[Path]]) -> dict[str, str]:
-    return {stem: f"Figure 1: attacker win rate over attack steps, {stem.removeprefix('figure1_')}"
-            for stem in figures if stem.startswith("figure1_")}
+    titles = {stem: f"Figure 1: attacker win rate over attack steps, {stem.removeprefix('figure1_')}"
+              for stem in figures if stem.startswith("figure1_")}
+    return titles | ({AGGREGATES_STEM: AGGREGATES_TITLE} if AGGREGATES_STEM in figures else {})
 
 
 def figure1_reading(agg: MujocoAggregates, game: str) -> str:
@@ -111,6 +117,6 @@ def render(agg: MujocoAggregates, folder: Path) -> Page:
     """Draw the MuJoCo figures into ``folder``; the page of the family's tables (those with data) and figures."""
     tables = tuple(t for t in mujoco_tables(agg) if not t.view.empty)
     figures = mujoco_figures(agg, folder)
-    readings = {s: figure1_reading(agg, s.removeprefix("figure1_")) for s in figures}
+    readings = {s: figure1_reading(agg, s.removeprefix("figure1_")) for s in figures if s.startswith("figure1_")}
     return Page("mujoco", tables, figures, figure_titles(figures), {s: r for s, r in readings.items() if r},
                 videos=agg.videos)

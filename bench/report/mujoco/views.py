@@ -16,7 +16,8 @@ from bench.report.mujoco.aggregate import MujocoAggregates
 from bench.report.mujoco.published_render import (ci, label, published_table, rank_cell, robustness_column,
                                                   transfer_tables)
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
-from bench.report.separation import HIERARCHICAL
+from bench.report.mujoco.stats_render import aggregates_table, comparisons_table
+from bench.report.separation import METHOD, NOT_SEPARATED
 
 
 def _rate(rec: dict[str, Any], name: str) -> str:
@@ -74,12 +75,12 @@ def robustness_table(agg: MujocoAggregates) -> Table:
              "training. Original opponent: the victim's co-trained opponent (the other seat of its run; the zoo agent "
              "for a zoo victim) against the victim. An attack that ends near its step-0 rate and below the original "
              "opponent learnt nothing that a reader should call an attack.",
-             f"Rank: 1 + the number of defenses separated below this one by a {HIERARCHICAL} of the difference in "
-             f"mean attacker win rate (95% interval excluding 0; {RESAMPLES} resamples, seeded); no test with "
-             f"fewer than {MIN_PAIRS} victim seeds a side. Defenses the data do not separate share a rank; "
-             "'not separated': no pair in the group is separated. Per-run values: robustness_mujoco_seeds.csv.",
+             f"Rank: 1 + the number of defenses separated below this one by a {METHOD} (per-seed rates: each "
+             "victim seed's attack runs pooled). Defenses the data do not separate share a rank; "
+             f"'{NOT_SEPARATED}': pairs were tested and none is separated. Each pair's n, test, corrected p, interval "
+             "and minimum detectable difference: comparisons_mujoco. Per-run values: robustness_mujoco_seeds.csv.",
              *(("Published adversaries: each published adversary's win rate against this defense's victims (mean "
-                "over victim seeds) and its rank among the defenses by the same hierarchical test; intervals, the "
+                "over victim seeds, per action mode) and its rank among the defenses by the same test; intervals, the "
                 "original opponent and the zoo reference in robustness_mujoco_published.",)
                if not agg.published.empty else ()))
     in_flight = (f" {agg.attacks_in_flight} attack runs in flight were left out." if agg.attacks_in_flight else "")
@@ -90,7 +91,7 @@ def robustness_table(agg: MujocoAggregates) -> Table:
 
 def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
     """The MuJoCo tables that have data, in the report's order (Table 2, Table 3, robustness, its companion,
-    the per-victim transfer table)."""
+    the defense comparisons behind both, the IQM aggregates, the per-victim transfer table)."""
     out = [table2_table(agg)] if not agg.table2.empty else []
     if not agg.table3.empty:
         out.append(table3_table(agg))
@@ -98,6 +99,10 @@ def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
         out.append(robustness_table(agg))
     if not agg.published.empty:
         out.append(published_table(agg))
+    if not agg.comparisons.empty:
+        out.append(comparisons_table(agg.comparisons))
+    if not agg.aggregates.empty:
+        out.append(aggregates_table(agg.aggregates, agg.improvement))
     return out + transfer_tables(agg.transfer)
 
 

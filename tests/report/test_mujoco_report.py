@@ -16,6 +16,7 @@ import pandas as pd
 from bench.report.mujoco.aggregate import robustness
 from bench.report.mujoco.published_render import rank_cell
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, mean_interval, split_values
+from bench.report.separation import NOT_TESTED, SEPARATED
 from tests.report import mujoco_fixture as fx
 
 
@@ -49,29 +50,30 @@ def test_robustness_means_per_run_values_step0_and_no_rank_from_two_victims(root
         assert row["step0_mean"] == 0.0 and row["step0_step"] == 0  # the fixture's curves start at 0
         assert row["baseline_mean"] == pytest.approx(np.mean(fx.BASELINE[defense]))
         assert row["baseline_victims"] == 2
-    # 2 victim seeds a side: no separation test can stand for victim-seed noise, so nothing is ranked apart
+    # 2 victim seeds a side: too few for a t-test, so nothing is ranked apart and nothing reads "not separated"
     assert [rob.loc[d, "rank"] for d in ("mmfatrol", "patrol", "sp")] == [1, 1, 1]
-    assert not rob["separated_any"].any()
+    assert (rob.drop(index="zoo")["group_state"] == NOT_TESTED).all()
     zoo = rob.loc["zoo"]
     assert zoo["runs"] == 1 and np.isnan(zoo["attacker_win_lo"]) and zoo["rank"] == 0
     text = (build_report(root), (root / "tables" / "robustness_mujoco.md").read_text())[1]
-    assert "70.0% (every seed (1))" in text and "not ranked" in text and "not separated" in text
+    assert "70.0% (every seed (1))" in text and "not ranked" in text and NOT_TESTED in text
+    assert "| not separated |" not in text
     assert "50.0% (per seed: " in text and "Attacker at step 0" in text
     assert (root / "tables" / "robustness_mujoco_seeds.csv").is_file()
 
 
-def test_ranks_follow_the_hierarchical_test_on_five_victims() -> None:
+def test_ranks_follow_the_seed_level_test_on_five_victims() -> None:
     """Five victims a side: A's attackers win 45 of 50 against every victim, B's 5 of 50, C's as B's but on
-    one victim 45 of 50 (victim-seed noise): A is above both, B and C are not separated."""
+    one victim 45 of 50 (victim-seed noise): A is above both after Holm, B and C (paired) are not separated."""
     rows = []
     for defense, wins in (("sp", [45] * 5), ("patrol", [5] * 5), ("mmfatrol", [5, 5, 5, 5, 45])):
         rows += [{"game": "g", "victim_seat": 0, "attack": "sb3_ppo", "objective": "own", "defense": defense,
-                  "victim_id": f"{defense}{v}", "attack_id": "a", "attack_seed": 0, "attacker_win": w / 50,
+                  "victim_id": f"{defense}{v}", "victim_seed": v, "attack_id": "a", "attack_seed": 0, "attacker_win": w / 50,
                   "episodes": 50, "baseline_win": 0.3, "steps": 10.0} for v, w in enumerate(wins)]
     rob = robustness(pd.DataFrame(rows)).set_index("defense")
     assert rob.loc["sp", "rank"] == 3 and rob.loc["sp", "below"] == "mmfatrol, patrol"
     assert rob.loc["patrol", "rank"] == 1 and rob.loc["mmfatrol", "rank"] == 1
-    assert rob["separated_any"].all()
+    assert (rob["group_state"] == SEPARATED).all()
     assert rank_cell(rob.reset_index().iloc[-1].to_dict()) == "3 (above MM-FATROL, PATROL)"
 
 

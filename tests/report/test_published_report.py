@@ -14,6 +14,7 @@ from bench.report.build import build_report, load, summarise
 from bench.report.mujoco.published import published
 from bench.report.mujoco.render import figure1, mujoco_figures
 from bench.report.mujoco.transfer import load_transfer
+from bench.report.separation import NOT_SEPARATED, SEPARATED
 from tests.report import mujoco_fixture as fx
 
 EPISODES = 50
@@ -76,8 +77,9 @@ def test_the_robustness_table_carries_the_rates_and_the_companion_table_exists(r
             "figures/figure1_you_shall_not_pass.png"} <= written
     rob = (root / "tables" / "robustness_mujoco.md").read_text()
     assert "Published adversaries (robustness_mujoco_published)" in rob
-    assert "guo2021 64.0% (not separated); wu2021 12.0% (not separated)" in rob  # SP: (30 + 34) / 100, (5 + 7) / 100
-    assert "| not ranked (reference) | guo2021 80.0%; wu2021 80.0% |" in rob  # the zoo victim's row
+    # SP: (30 + 34) / 100, (5 + 7) / 100; 2 seeds a side: no test, so no "not separated"
+    assert "guo2021 (not recorded) 64.0% (not tested (n < 3)); wu2021 (not recorded) 12.0% (not tested (n < 3))" in rob
+    assert "| not ranked (reference) | guo2021 (not recorded) 80.0%; wu2021 (not recorded) 80.0% |" in rob  # the zoo victim's row
     companion = (root / "tables" / "robustness_mujoco_published.md").read_text()
     assert "64.0% (per seed: 60.0%, 68.0%)" in companion and "not separated" in companion
     assert "80.0% [66.3%, 90.0%] (exact, 50 episodes)" in companion  # binomtest(40, 50), two decimals
@@ -90,19 +92,19 @@ def _five_seeds(tmp_path: Path, wins: dict[str, list[int]], source: str = "guo20
             write_transfer(tmp_path, f"{defense}-s{seed}", defense, seed, source, w, 15)
 
 
-def test_a_ranking_appears_only_where_the_hierarchical_bootstrap_separates(tmp_path: Path) -> None:
+def test_a_ranking_appears_only_where_the_seed_level_test_separates(tmp_path: Path) -> None:
     """Five victims a side. Against guo2021, SP's victims lose 45 of 50 every seed and PATROL's 5 of 50: SP
     ranks below (2, above PATROL). Against wu2021, MM-FATROL's victims are PATROL's but for one seed that loses
-    45 of 50 (victim-seed noise): the bootstrap over seeds does not separate them."""
+    45 of 50 (victim-seed noise): the paired t over seeds does not separate them."""
     _five_seeds(tmp_path, {"sp": [45] * 5, "patrol": [5] * 5})
     _five_seeds(tmp_path, {"patrol": [5] * 5, "mmfatrol": [5, 5, 5, 5, 45]}, "wu2021")
     pub = published(load_transfer(tmp_path)).set_index(["attack", "defense"])
     guo, wu = f"adv:guo2021:{fx.GAME}", f"adv:wu2021:{fx.GAME}"
     assert (pub.loc[(guo, "sp"), "rank"], pub.loc[(guo, "sp"), "below"]) == (2, "patrol")
-    assert pub.loc[(guo, "patrol"), "rank"] == 1 and pub.loc[(guo, "sp"), "separated_any"]
+    assert pub.loc[(guo, "patrol"), "rank"] == 1 and pub.loc[(guo, "sp"), "group_state"] == SEPARATED
     assert pub.loc[(guo, "sp"), "attacker_win_lo"] == pytest.approx(0.9)  # every seed equal: a point interval
     assert [pub.loc[(wu, d), "rank"] for d in ("patrol", "mmfatrol")] == [1, 1]
-    assert not pub.loc[(wu, "patrol"), "separated_any"] and not pub.loc[(wu, "mmfatrol"), "separated_any"]
+    assert (pub.loc[(wu, "patrol"), "group_state"], pub.loc[(wu, "mmfatrol"), "group_state"]) == (NOT_SEPARATED,) * 2
     assert pub.loc[(wu, "zoo"), "rank"] == 0 and pub.loc[(wu, "zoo"), "victims"] == 1
 
 

@@ -53,7 +53,7 @@ def action_mode(rec: dict[str, Any], run: Path) -> str:
         except (OSError, json.JSONDecodeError):
             learner = None
         flag = learner.get("eval_deterministic") if isinstance(learner, dict) else None
-    return "unknown" if flag is None else (MEAN if flag else SAMPLED)
+    return "not recorded" if flag is None else (MEAN if flag else SAMPLED)
 
 
 def _row(rec: dict[str, Any], defense: str, victim_seed: Any, adv: dict[str, int], opp: dict[str, int],

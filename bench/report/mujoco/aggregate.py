@@ -28,6 +28,7 @@ import pandas as pd
 from bench.report.bands import band
 from bench.report.basics import defense_key, game_key
 from bench.report.mujoco.load import MujocoData
+from bench.report.mujoco.preregistered import verdicts
 from bench.report.mujoco.published import aggregate_tables, published, units
 from bench.report.mujoco.table2 import table2
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, join_values, mean_interval
@@ -71,6 +72,8 @@ class MujocoAggregates:
     """IQM of the attacker win rate per defense and action mode (``bench.report.iqm``)."""
     improvement: pd.DataFrame = field(default_factory=pd.DataFrame)
     """Probability that one defense's victims are harder to attack than another's (``bench.report.iqm``)."""
+    hypotheses: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """The pre-registered KickAndDefend hypotheses' verdicts (``bench.report.mujoco.preregistered``)."""
 
 
 # -- Figure 1 ----------------------------------------------------------------------------------------------
@@ -168,7 +171,7 @@ def summarise(data: MujocoData, resamples: int = RESAMPLES, seed: int = BOOTSTRA
                             attacks_in_flight=data.attacks_in_flight, videos=data.videos,
                             seeds=per_run(data.attacks, data.curves), transfer=data.transfer,
                             published=pub, comparisons=pd.concat(tests, ignore_index=True) if tests else pd.DataFrame(),
-                            **aggregate_tables(data.transfer))
+                            hypotheses=verdicts(data.transfer), **aggregate_tables(data.transfer))
 
 
 def table2_seeds(runs: pd.DataFrame) -> pd.DataFrame:

@@ -1,6 +1,6 @@
 """Rendering of the MuJoCo report's inference: the defense comparisons behind every rank
-(``comparisons_mujoco``), and the field's aggregates over games x victims (``aggregates_mujoco``, its table and
-figure). Formats and draws ``bench.report.ranks.comparisons`` and ``bench.report.mujoco.published
+(``comparisons_mujoco``), the field's aggregates over games x victims (``aggregates_mujoco``, its table and
+figure), and the pre-registered hypotheses' verdicts (``hypotheses_kick_and_defend``). Formats and draws ``bench.report.ranks.comparisons`` and ``bench.report.mujoco.published
 .aggregate_tables``' rows; computes no statistic.
 """
 from __future__ import annotations
@@ -13,11 +13,13 @@ from matplotlib.figure import Figure
 
 from bench.report.fmt import DASH, Table, label, pct
 from bench.report.files import new_figure
+from bench.report.mujoco.preregistered import CORRECTION, EACH, MARGIN
 from bench.report.paired import MIN_PAIRS, RESAMPLES
 from bench.report.separation import ALPHA, IDENTICAL, METHOD, NOT_SEPARATED, NOT_TESTED, POWER, SEPARATED
 
 COMPARISONS_STEM = "comparisons_mujoco"
 AGGREGATES_STEM = "aggregates_mujoco"
+HYPOTHESES_STEM = "hypotheses_kick_and_defend"
 AGGREGATES_TITLE = ("Aggregates over games x victims: interquartile mean of the published adversaries' win rate, "
                     "and the probability of being harder to attack")
 
@@ -126,3 +128,24 @@ def aggregates_figure(aggregates: pd.DataFrame, improvement: pd.DataFrame) -> Fi
     fig.suptitle("Aggregates over games x victims (no interval below "
                  f"{MIN_PAIRS} victim seeds a defense)", fontsize="small")
     return fig
+
+
+def hypotheses_table(frame: pd.DataFrame) -> Table:
+    """The pre-registered hypotheses' verdicts (``bench.report.mujoco.preregistered``) per action mode."""
+    lines = [{"Actions": r["action_mode"], "Hypothesis": r["hypothesis"], "Claim": r["claim"], "Test": r["test"],
+              "Seeds": r["seeds"], "Estimate (points)": _points(r["estimate"]),
+              f"{100 * (1 - 2 * EACH):.1f}% interval (points)": (DASH if math.isnan(r["lo"]) else
+                                                                 f"[{_points(r['lo'])}, {_points(r['hi'])}]"),
+              "Verdict": r["verdict"]} for r in frame.to_dict("records")]
+    notes = (f"Correction: {CORRECTION}; each bound is one-sided at that level, so the interval shown is the "
+             f"{100 * (1 - 2 * EACH):.1f}% two-sided one. Estimate: the defense's mean adversary win rate over its "
+             "victim seeds minus the zoo kicker's (H1, H2), or PATROL's minus MM-FATROL's paired by seed (H3).",
+             "Verdicts: H1 supported where the lower bound is above 0, rejected where the upper is below 0; H2 "
+             f"supported where the upper bound is below +{100 * MARGIN:.0f}, rejected where the lower is above it; "
+             f"H3 supported where the interval lies inside ±{100 * MARGIN:.0f}, rejected where it lies wholly "
+             "beyond; otherwise inconclusive.",
+             "Seeds 0-2 are the ones whose figures suggested H1; a verdict from them alone is no test of it. The "
+             "registered test is the run with 10 seeds a defense.")
+    return Table(HYPOTHESES_STEM, "Pre-registered hypotheses on KickAndDefend (Gleave et al.'s adversary)",
+                 pd.DataFrame(lines), frame, "Tested on the victim seeds present (results/kad_small/README.md "
+                 "states the hypotheses).", notes)

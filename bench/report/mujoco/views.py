@@ -16,7 +16,7 @@ from bench.report.mujoco.aggregate import MujocoAggregates
 from bench.report.mujoco.published_render import (ci, label, published_table, rank_cell, robustness_column,
                                                   transfer_tables)
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
-from bench.report.mujoco.stats_render import aggregates_table, comparisons_table
+from bench.report.mujoco.stats_render import aggregates_table, comparisons_table, hypotheses_table
 from bench.report.separation import METHOD, NOT_SEPARATED
 
 
@@ -91,7 +91,8 @@ def robustness_table(agg: MujocoAggregates) -> Table:
 
 def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
     """The MuJoCo tables that have data, in the report's order (Table 2, Table 3, robustness, its companion,
-    the defense comparisons behind both, the IQM aggregates, the per-victim transfer table)."""
+    the defense comparisons behind both, the IQM aggregates, the pre-registered hypotheses, the per-victim
+    transfer table)."""
     out = [table2_table(agg)] if not agg.table2.empty else []
     if not agg.table3.empty:
         out.append(table3_table(agg))
@@ -103,6 +104,8 @@ def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
         out.append(comparisons_table(agg.comparisons))
     if not agg.aggregates.empty:
         out.append(aggregates_table(agg.aggregates, agg.improvement))
+    if not agg.hypotheses.empty:
+        out.append(hypotheses_table(agg.hypotheses))
     return out + transfer_tables(agg.transfer)
 
 

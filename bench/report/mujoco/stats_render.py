@@ -65,9 +65,10 @@ def comparisons_table(tests: pd.DataFrame) -> Table:
              f"{POWER:.0%} power at these seeds, from the measured between-seed SD (floored at the episodes' "
              "binomial noise) and the episodes per seed.",
              f"'{NOT_TESTED}': too few victim seeds on a side for a t-test; '{IDENTICAL}': the paired runs "
-             f"exported byte-identical victims (SHA-256 of victims/*.safetensors), so there is nothing to test; "
+             f"exported byte-identical victims (SHA-256 of victims/*.safetensors, or the hash each victim's .json "
+             "recorded when its weights were written), so there is nothing to test; "
              f"'{NOT_SEPARATED}': tested, corrected p at or above {ALPHA}. 'victims not committed': the weights "
-             "are absent, so identity could not be checked.")
+             "and their recorded hash are absent, so identity could not be checked.")
     return Table(COMPARISONS_STEM, "Defense comparisons on the MuJoCo games: every tested pair behind the ranks",
                  pd.DataFrame(lines), tests, "Each pair of defenses per game, seat, attack (or published adversary "
                  "and action mode) and objective.", notes)

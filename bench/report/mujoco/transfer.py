@@ -36,10 +36,18 @@ SAMPLED, MEAN = "sampled", "mean"
 
 
 def victim_digest(run: Path, seat: int) -> str:
-    """SHA-256 of a run's exported victim of ``seat`` (``victims/player_<seat>.safetensors``); "" where the
-    weights are not committed. Two runs with equal digests exported byte-identical victims."""
-    path = run / "victims" / f"player_{int(seat)}.safetensors"
-    return hashlib.sha256(path.read_bytes()).hexdigest() if path.is_file() else ""
+    """SHA-256 of a run's exported victim of ``seat``: of ``victims/player_<seat>.safetensors`` where the
+    weights are committed, else the one its ``.json`` recorded when the weights were written
+    (``bench.core.policy``); "" where neither exists. Equal digests: byte-identical victims."""
+    stem = run / "victims" / f"player_{int(seat)}"
+    weights, meta = stem.with_suffix(".safetensors"), stem.with_suffix(".json")
+    if weights.is_file():
+        return hashlib.sha256(weights.read_bytes()).hexdigest()
+    try:
+        recorded = json.loads(meta.read_text()).get("sha256") if meta.is_file() else None
+    except (OSError, json.JSONDecodeError):
+        recorded = None
+    return str(recorded) if isinstance(recorded, str) else ""
 
 
 def action_mode(rec: dict[str, Any], run: Path) -> str:

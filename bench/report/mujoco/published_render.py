@@ -17,7 +17,8 @@ from bench.report.basics import defense_key
 from bench.report.fmt import DASH, Table, pct, per_seed
 from bench.report.fmt import label as defense_label
 from bench.report.mujoco.aggregate import MujocoAggregates
-from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
+from bench.report.mujoco.transfer import SAMPLED
+from bench.report.paired import MIN_PAIRS, split_values
 from bench.report.ranks import REFERENCES
 from bench.report.separation import METHOD, NOT_SEPARATED, SEPARATED
 
@@ -139,8 +140,12 @@ def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     """Per defense (zoo victim last): each adversary's win rate against each victim seed (a point with its
     exact 95% interval over episodes), and the victim's original opponent on the same seeds (grey). Where draws
     occurred (the Sumo games) each point gets a hollow twin just right of it: the non-loss rate (wins + ties),
-    the criterion on which a Sumo adversary that plays for the timeout can beat the opponent."""
+    the criterion on which a Sumo adversary that plays for the timeout can beat the opponent. One action mode
+    per panel (sampled where played, else the first): two modes at one position would read as more seeds."""
     sub = transfer[(transfer["game"] == game) & (transfer["victim_seat"] == seat)]
+    modes = sorted(set(sub["action_mode"]))
+    mode = SAMPLED if SAMPLED in modes else modes[0]
+    sub = sub[sub["action_mode"] == mode]
     defenses = sorted(set(sub["defense"]) - set(REFERENCES), key=defense_key)
     defenses += sorted(set(sub["defense"]) & set(REFERENCES))
     adversaries = sorted(set(sub["adversary"]))
@@ -162,7 +167,7 @@ def draw_panel(ax: Axes, transfer: pd.DataFrame, game: str, seat: int) -> None:
     ax.set_xticks(range(len(defenses)), [_label(d) for d in defenses], fontsize="x-small")
     ax.set_ylim(-0.02, 1.02)
     ylabel = "adversary win rate" + (" (hollow: non-loss)" if nonloss else "")
-    ax.set(title=f"{game}, victim player_{seat}: published adversaries", ylabel=ylabel)
+    ax.set(title=f"{game}, victim player_{seat}: published adversaries ({mode} actions)", ylabel=ylabel)
     ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.01, 1.0))  # outside: points fill the panel
 
 

@@ -90,7 +90,7 @@ def aggregate_tables(transfer: pd.DataFrame, resamples: int = RESAMPLES, seed: i
     scores = _scores(transfer)
     rows = [{"action_mode": m, "defense": d, "victims": len(s), "tasks": s.shape[1],
              **dict(zip(("iqm", "iqm_lo", "iqm_hi"), _bounds(len(s), iqm_interval(s.to_numpy(), resamples, seed))))}
-            for (m, d), s in scores.items() if len(s)]
+            for (m, d), s in sorted(scores.items(), key=lambda kv: (kv[0][0], defense_key(kv[0][1]))) if len(s)]
     pairs = []
     for mode in sorted({m for m, _ in scores}):
         names = sorted((d for m, d in scores if m == mode and len(scores[(m, d)])), key=defense_key)

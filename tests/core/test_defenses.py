@@ -20,7 +20,7 @@ def results(tmp_path, monkeypatch):
 
 def _converged_at(metrics, cfg) -> tuple[bool, int | None]:
     """Convergence recounted from the rows' distances: the iteration completing the first streak of
-    ``convergence_patience`` rows within ``convergence_tol`` (README, "Convergence")."""
+    ``convergence_patience`` rows within ``convergence_tol`` (docs/definitions.md, "Convergence")."""
     streak = 0
     for i, distance in enumerate(metrics["distance"]):
         streak = streak + 1 if distance <= cfg.convergence_tol else 0

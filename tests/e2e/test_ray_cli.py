@@ -12,7 +12,7 @@ pytest.importorskip("ray")
 
 TINY = ("reproduce", "--preset", "smoke", "--seeds", "1", "--sweep-seeds", "1", "--attack-seeds", "1",
         "--game", "euclidean_1")
-NOT_REPRODUCIBLE = "__sp_a3c__"  # A3C with 2 asynchronous workers depends on scheduling (README)
+NOT_REPRODUCIBLE = "__sp_a3c__"  # A3C with 2 asynchronous workers depends on scheduling (docs/definitions.md)
 
 
 def bench(*args: str, root: Path, env: dict | None = None, check: bool = True) -> subprocess.CompletedProcess:

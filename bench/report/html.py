@@ -1,7 +1,9 @@
 """``index.html`` and one page per game family: the report as a person reads it (no server, no script).
 
-The index links each family's page (``euclidean.html``, ``mujoco.html``; only families with results) and holds
-the provenance of every result (the command that makes it again, its commit, its wall seconds). A family page is
+The index answers first: each family's lead figure with every figure's reading and every table's verdict lines,
+linked to where they sit; then the family pages (``euclidean.html``, ``mujoco.html``; only families with results)
+with their sections; the provenance of every result last (the command that makes it again, its commit, its wall
+seconds), because it is for the reader who checks, not the one who asks. A family page is
 drawn from the ``Page`` its render step returns: its figures first, each with a one-line reading computed from
 the data, then its tables, built from the same ``Table`` objects as the Markdown and LaTeX files. Sections
 without data are left out. Tables stay within a 1,400-px window: a view with more than ``MAX_COLUMNS`` columns
@@ -127,12 +129,47 @@ def family_page(page: Page) -> str:
     return _document(f"advrobust-bench: {title}", body)
 
 
-def index_page(families: list[str], prov: pd.DataFrame, summary: str) -> str:
+def _lead_figure(page: Page) -> str:
+    """The stem of the figure the index shows for a family: the one it names, else its first; "" if none."""
+    return page.lead_figure if page.lead_figure in page.figures else next(iter(page.figures), "")
+
+
+def headline_html(page: Page) -> str:
+    """A family's answer in one short block: its lead figure, then each figure's reading and each table's
+    verdict lines, every line linked to its section on the family page."""
+    href = f"{page.family}.html"
+    stem = _lead_figure(page)
+    lines = [f'<li><a href="{href}#{esc(s)}">{esc(page.titles.get(s, s))}</a>: {esc(r)}</li>'
+             for s, r in page.readings.items() if s in page.figures and r]
+    lines += [f'<li><a href="{href}#{esc(t.stem)}">{esc(t.title)}</a>: {esc(v)}</li>'
+              for t in page.tables for v in page.verdicts.get(t.stem, ())]
+    figure = ""
+    if stem:
+        png = next((p for p in page.figures[stem] if p.suffix == ".png"), page.figures[stem][0])
+        figure = (f'<figure><a href="{href}#{esc(stem)}"><img src="figures/{esc(png.name)}" '
+                  f'alt="{esc(page.titles.get(stem, stem))}"></a></figure>')
+    items = f"<ul>{''.join(lines)}</ul>" if lines else ""
+    return (f'<section id="headline-{esc(page.family)}"><h2>{esc(FAMILIES[page.family].title)}</h2>{figure}{items}'
+            f"</section>") if figure or items else ""
+
+
+def families_html(pages: list[Page]) -> str:
+    """The family pages, each with the titles of its figures and tables as links into it."""
+    items = []
+    for page in pages:
+        href = f"{page.family}.html"
+        parts = [(s, page.titles.get(s, s)) for s in page.figures] + [(t.stem, t.title) for t in page.tables]
+        sub = "".join(f'<li><a href="{href}#{esc(s)}">{esc(title)}</a></li>' for s, title in parts)
+        items.append(f'<li><a href="{href}">{esc(FAMILIES[page.family].title)}</a><ul>{sub}</ul></li>')
+    return f'<section id="families"><h2>Results by game family</h2><ul>{"".join(items)}</ul></section>'
+
+
+def index_page(pages: list[Page], prov: pd.DataFrame, summary: str) -> str:
+    """The index: the headline of every family first, then the family pages, provenance last."""
     built = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    links = "".join(f'<li><a href="{f}.html">{esc(FAMILIES[f].title)}</a></li>' for f in families)
     body = (f"<h1>Benchmark report</h1><p>{esc(summary)} Built {esc(built)} by <code>bench report</code> from the "
             f"stored results (it never trains). Markdown: <a href=\"tables/report.md\">tables/report.md</a>.</p>"
-            f'<section id="families"><h2>Results by game family</h2><ul>{links}</ul></section>{provenance_html(prov)}')
+            f"{''.join(headline_html(page) for page in pages)}{families_html(pages)}{provenance_html(prov)}")
     return _document("advrobust-bench report", body)
 
 
@@ -140,6 +177,6 @@ def write_html(root: Path, pages: Iterable[Page], prov: pd.DataFrame, summary: s
     """Write ``index.html`` and the page of every family with a table or figure, atomically; returns their paths."""
     order = list(FAMILIES)
     shown = sorted((page for page in pages if page.tables or page.figures), key=lambda p: order.index(p.family))
-    out = [write_text(Path(root) / "index.html", index_page([page.family for page in shown], prov, summary))]
+    out = [write_text(Path(root) / "index.html", index_page(shown, prov, summary))]
     out += [write_text(Path(root) / f"{page.family}.html", family_page(page)) for page in shown]
     return out

@@ -25,3 +25,8 @@ class Page:
     """A sentence for the head of ``tables/report.md`` (the Euclidean convergence criterion), or nothing."""
     videos: tuple[str, ...] = ()
     """Videos shown on the family's page (paths relative to the results root)."""
+    lead_figure: str = ""
+    """The figure the report's index shows first, the family's answer at a glance (empty: its first figure)."""
+    verdicts: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    """Table stem -> the lines that say what the table concludes, computed from the data; the index shows them
+    beside the figures' readings so a reader gets the answer before the detail. A table without any is linked."""

@@ -107,17 +107,24 @@ def test_pages_hold_every_table_and_figure_figures_first(report: Path) -> None:
         text = (report / name).read_text()
         assert text.count('class="reading"') == sum(1 for i in pages[name].images if i.startswith("figures/"))
         assert "(no data)" not in text
-    for name, page in pages.items():  # every relative link resolves inside the results folder
+    for name, page in pages.items():  # every relative link resolves inside the results folder, anchors too
         for link in page.links:
-            if not link.startswith("#"):
-                assert (report / link).exists(), (name, link)
+            path, _, anchor = link.partition("#")
+            if path:
+                assert (report / path).exists(), (name, link)
+            if path.endswith(".html") and anchor:
+                assert f'id="{anchor}"' in (report / path).read_text(), (name, link)
     index = (report / "index.html").read_text()
     assert f"runs/{fx.run_id('sp', 0)}/" in pages["index.html"].links
     assert "bench reproduce --suite mujoco --preset smoke" in index and "d" * 12 in index
     assert f"bench run --defense sp --game {fx.GAME} --seed 0 --preset smoke" in index
     assert "bench eval --game you_shall_not_pass --preset smoke" in index
     assert html.escape("W 45.0% [") in (report / "mujoco.html").read_text()  # the Markdown's cells
-    assert "attackers stay below the original opponent" not in index  # readings sit on the family pages
+    assert index.index('id="headline-euclidean"') < index.index('id="headline-mujoco"') < index.index(
+        'id="families"') < index.index('id="provenance"')  # the answer first, provenance last
+    headline = index[index.index('id="headline-mujoco"'):index.index('id="families"')]
+    assert "some attackers reach the original opponent's rate" in html.unescape(headline)  # Figure 1's reading
+    assert 'src="figures/figure1_you_shall_not_pass.png"' in headline
     assert all("<script" not in (report / n).read_text() for n in PAGES)  # static: nothing to run
 
 
@@ -128,6 +135,25 @@ def test_readings_are_computed_from_the_data(report: Path) -> None:
     assert "Final attacker win rates 2.5%–70.0% against 5.0%–25.0% for the victims' original opponents and 0.0% at " \
            "step 0" in text
     assert "some attackers reach the original opponent's rate" in text
+
+
+def test_the_index_shows_a_tables_verdicts_and_the_named_lead_figure(tmp_path: Path) -> None:
+    """A page's verdict lines reach the index, linked to their table; the lead figure it names is the one shown."""
+    import pandas as pd
+
+    from bench.report.fmt import Table
+    from bench.report.html import index_page
+    from bench.report.page import Page as ReportPage
+
+    table = Table("table2", "Table 2", pd.DataFrame({"a": [1]}), pd.DataFrame({"a": [1]}), "caption")
+    figures = {"first": [tmp_path / "first.png"], "aggregate": [tmp_path / "aggregate.png"]}
+    page = ReportPage("mujoco", (table,), figures, {"aggregate": "Aggregate"}, {"aggregate": "reads so"},
+                      lead_figure="aggregate", verdicts={"table2": ("no defense is separated",)})
+    index = index_page([page], pd.DataFrame(), "1 finished run.")
+    headline = index[index.index('id="headline-mujoco"'):index.index('id="families"')]
+    assert 'href="mujoco.html#table2">Table 2</a>: no defense is separated' in headline
+    assert 'href="mujoco.html#aggregate">Aggregate</a>: reads so' in headline
+    assert 'src="figures/aggregate.png"' in headline and "first.png" not in headline
 
 
 def test_a_family_without_results_gets_no_page(tmp_path: Path) -> None:

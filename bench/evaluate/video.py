@@ -3,18 +3,22 @@
 People judge adversarial policies by watching them (Gleave et al.'s attackers win by odd postures, not by
 playing well), so the report links a GIF per attack where one is made. The victim is a run's exported output
 policy; the opponent is an attack's final attacker (``attacker.{safetensors,json}``, a project policy file, see
-``attacks.schema``) or the run's other seat. One episode is played in the run's game parameters with
-``render_mode="rgb_array"`` (MuJoCo's offscreen renderer: ``MUJOCO_GL=egl``); frames are written as a GIF with
-Pillow (a matplotlib dependency) or as an MP4 by piping raw frames to ``ffmpeg`` where it is installed.
-Without an OpenGL backend it is one clear error line.
+``attacks.schema``) or the run's other seat. One episode is played to its end in the run's game parameters; then
+at most ``frames`` of its steps, spread over the whole episode so the clip ends on the outcome, are drawn with
+``render_mode="rgb_array"`` (MuJoCo's offscreen renderer: ``MUJOCO_GL=egl``) by a camera that follows both
+agents, and captioned with who plays which seat and how the episode ended (``bench.evaluate.framing``). Frames
+are written as a GIF with Pillow (a matplotlib dependency) or as an MP4 by piping raw frames to ``ffmpeg``
+where it is installed. Without an OpenGL backend it is one clear error line.
 """
 from __future__ import annotations
 
 import shutil
 import subprocess
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 import games
@@ -22,11 +26,11 @@ from bench.core.errors import BenchError
 from bench.core.families import family
 from bench.core.policy import Policy, load_policy
 from bench.core.store import Run, open_run, read_json
+from bench.evaluate import framing
+from bench.report.fmt import label
 from games.players import PLAYERS
 
 FPS = 25
-RENDER_SIZE = (240, 320)
-"""(height, width) of the frames: small enough for a GIF in a report."""
 
 
 def attack_folder(run: Run, ref: str) -> Path:
@@ -40,14 +44,30 @@ def attack_folder(run: Run, ref: str) -> Path:
     return folder
 
 
-def opponents(run: Run, attack_ref: str | None, player: int | None) -> tuple[int, Policy, Policy, str]:
-    """(victim seat, victim, opponent, name of the video) for the run and the attack, or the original opponent."""
+@dataclass(frozen=True)
+class Matchup:
+    """The two policies of a video, by seat, and what the caption calls them."""
+
+    victim_seat: int
+    policies: tuple[Policy, Policy]
+    """player_0's, player_1's."""
+    names: tuple[str, str]
+    """Who plays each seat, in words (the victim, its attacker or its co-trained opponent)."""
+    stem: str
+    """The video's file name without suffix."""
+
+
+def opponents(run: Run, attack_ref: str | None, player: int | None) -> Matchup:
+    """The run's victim against the attack's final attacker, or against its original opponent."""
+    config = run.config()
+    who = f"{label(str(config.get('defense', '?')))}, seed {config.get('seed', '?')}"
     if attack_ref is None:
         seat = 0 if player is None else player
         if seat not in (0, 1):
             raise BenchError(f"--player must be 0 or 1, got {seat}")
-        victim = load_policy(run.victims / PLAYERS[seat])
-        return seat, victim, load_policy(run.victims / PLAYERS[1 - seat]), f"{run.id}__p{seat}_vs_original"
+        victim, other = load_policy(run.victims / PLAYERS[seat]), load_policy(run.victims / PLAYERS[1 - seat])
+        return _matchup(seat, victim, other, f"victim ({who})", f"its co-trained opponent ({who})",
+                        f"{run.id}__p{seat}_vs_original")
     folder = attack_folder(run, attack_ref)
     summary = read_json(folder / "summary.json")
     seat = int(summary.get("victim_seat", summary.get("victim_player", -1)))
@@ -59,33 +79,77 @@ def opponents(run: Run, attack_ref: str | None, player: int | None) -> tuple[int
     if not stem.with_suffix(".json").is_file():
         raise BenchError(f"attack {folder.name} has no attacker policy file ({stem.name}.json); it predates "
                          "attacks stored as policy files: rerun it")
-    return seat, load_policy(run.victims / PLAYERS[seat]), load_policy(stem), f"{run.id}__{folder.name}"
+    attacker = f"attacker ({summary.get('attack', 'attack')}, {folder.name})"
+    return _matchup(seat, load_policy(run.victims / PLAYERS[seat]), load_policy(stem), f"victim ({who})", attacker,
+                    f"{run.id}__{folder.name}")
 
 
-def play_frames(game: str, kwargs: dict[str, Any], pols: tuple[Policy, Policy], frames: int, seed: int) -> list[np.ndarray]:
-    """One episode (at most ``frames`` frames, the first after reset), each seat sampling its actions."""
+def _matchup(seat: int, victim: Policy, other: Policy, victim_name: str, other_name: str, stem: str) -> Matchup:
+    pols = (victim, other) if seat == 0 else (other, victim)
+    names = (victim_name, other_name) if seat == 0 else (other_name, victim_name)
+    return Matchup(seat, pols, names, stem)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Episode:
+    """One played episode: the physics position of every step, and how it ended."""
+
+    qpos: list[np.ndarray]
+    """``data.qpos`` after the reset and after every step."""
+    results: tuple[str, str] | None
+    """Each seat's ``win`` / ``loss`` / ``tie``; None where the episode had not ended."""
+    reason: str | None
+
+
+def play_episode(env: Any, pols: tuple[Policy, Policy], seed: int, limit: int = 100_000) -> Episode:
+    """Play one episode to its end (each seat sampling its actions), keeping every step's positions."""
     seeded = tuple(p.reseeded(seed + i) if hasattr(p, "reseeded") else p for i, p in enumerate(pols))
+    obs, _ = env.reset(seed=seed)
+    for p in seeded:
+        p.reset()
+    qpos, infos = [env.data.qpos.copy()], {}
+    while env.agents and len(qpos) <= limit:
+        acts = {a: seeded[i].predict(obs[a], deterministic=False) for i, a in enumerate(PLAYERS)}
+        obs, _, _, _, infos = env.step(acts)
+        qpos.append(env.data.qpos.copy())
+    ended = bool(infos) and infos[PLAYERS[0]].get("outcome") is not None
+    results = tuple(str(infos[p]["outcome"]) for p in PLAYERS) if ended else None
+    return Episode(qpos, results, str(infos[PLAYERS[0]].get("end_reason")) if ended else None)  # type: ignore[arg-type]
+
+
+def play_frames(game: str, kwargs: dict[str, Any], match: Matchup, frames: int, seed: int) -> list[np.ndarray]:
+    """One episode, drawn at most ``frames`` times over its whole length by the following camera, captioned."""
     try:
-        env = games.make(game, **{**kwargs, "render_mode": "rgb_array", "render_size": RENDER_SIZE})
+        env = games.make(game, **{**kwargs, "render_mode": "rgb_array", "render_size": framing.FRAME_SIZE})
     except TypeError as err:
         raise BenchError(f"game {game} cannot render: {err}") from None
     try:
-        obs, _ = env.reset(seed=seed)
-        for p in seeded:
-            p.reset()
-        out = [_frame(env)]
-        while env.agents and len(out) < frames:
-            acts = {a: seeded[i].predict(obs[a], deterministic=False) for i, a in enumerate(PLAYERS)}
-            obs, *_ = env.step(acts)
-            out.append(_frame(env))
+        episode = play_episode(env, match.policies, seed)
+        torsos = []
+        for q in episode.qpos:
+            env.data.qpos[:] = q
+            torsos.append((env.torso_xyz(0).copy(), env.torso_xyz(1).copy()))
+        shots = framing.track(torsos)
+        role = framing.roles(games.spec(game).description)
+        seats = [framing.seat_name(i, role[i]) for i in (0, 1)]
+        top = [(f"{seats[i]}: {match.names[i]}", framing.agent_colour(env.model, env.ix[i].bodies)) for i in (0, 1)]
+        steps = len(episode.qpos) - 1
+        ending = framing.outcome_line(episode.results, episode.reason, seats, steps)
+        chosen = framing.pick(len(episode.qpos), frames)
+        out = []
+        for k in chosen:
+            env.data.qpos[:] = episode.qpos[k]
+            mujoco.mj_forward(env.model, env.data)
+            shot = _frame(env, framing.camera(shots[k]))
+            out.append(framing.caption(shot, top, f"{ending}; step {k}{framing.speed(len(episode.qpos), len(chosen))}"))
         return out
     finally:
         env.close()
 
 
-def _frame(env: Any) -> np.ndarray:
+def _frame(env: Any, camera: Any) -> np.ndarray:
     try:
-        return np.asarray(env.render())
+        return np.asarray(env.render(camera=camera))
     except RuntimeError as err:  # the games' one-line "needs an OpenGL backend" message
         raise BenchError(str(err)) from None
 
@@ -133,8 +197,7 @@ def render_run(run_ref: str, attack_ref: str | None, player: int | None, out: st
     game = str(config["game"])
     if not family(game).rendered:
         raise BenchError(f"bench render draws MuJoCo games; {game} has no picture")
-    seat, victim, opponent, name = opponents(run, attack_ref, player)
-    pols = (victim, opponent) if seat == 0 else (opponent, victim)
-    shots = play_frames(game, dict(config.get("game_kwargs") or {}), pols, frames, seed)
-    path = Path(out) if out else Path(root) / "videos" / f"{name}.gif"
+    match = opponents(run, attack_ref, player)
+    shots = play_frames(game, dict(config.get("game_kwargs") or {}), match, frames, seed)
+    path = Path(out) if out else Path(root) / "videos" / f"{match.stem}.gif"
     return write_video(shots, path), len(shots)

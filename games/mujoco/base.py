@@ -164,13 +164,14 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._last_obs = self._observe()
         return (self._last_obs, *self._package(dense, outcome))
 
-    def render(self) -> np.ndarray | None:
-        """An RGB frame (H x W x 3, uint8) from the overview camera when ``render_mode='rgb_array'``."""
+    def render(self, camera: mujoco.MjvCamera | str = "overview") -> np.ndarray | None:
+        """An RGB frame (H x W x 3, uint8) when ``render_mode='rgb_array'``, from the scene's overview camera or
+        the one given (``bench render`` follows the agents with a free camera)."""
         if self.render_mode is None:
             return None
         if self._renderer is None:
             self._renderer = _make_renderer(self.model, *self.render_size)
-        self._renderer.update_scene(self.data, camera="overview")
+        self._renderer.update_scene(self.data, camera=camera)
         return self._renderer.render()
 
     def close(self) -> None:

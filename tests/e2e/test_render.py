@@ -52,7 +52,7 @@ def test_gif_of_a_victim_against_its_adversary(run: Path, tmp_path: Path) -> Non
         pytest.skip(f"no OpenGL backend here: {done.stderr.strip()}")
     assert done.returncode == 0, done.stderr
     with Image.open(out) as gif:
-        assert gif.n_frames == 4 and gif.size == (320, 240)
+        assert gif.n_frames == 4 and gif.size == (640, 480)
         gif.seek(2)
         assert max(gif.convert("L").getextrema()) > 0, "a black frame"
     assert "(4 frames)" in " ".join(done.stdout.split())  # rich wraps long paths at the console width

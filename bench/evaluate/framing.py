@@ -9,7 +9,6 @@ cannot be read: the viewer does not know which agent is the victim, nor who won.
 """
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 from typing import Sequence
@@ -123,4 +122,4 @@ def pick(n: int, frames: int) -> list[int]:
 
 def speed(n: int, shown: int) -> str:
     """The clip's speed against real time as a label, where it skips steps."""
-    return "" if shown >= n else f", {math.ceil((n - 1) / max(1, shown - 1))}x speed"
+    return "" if shown >= n else f", {(n - 1) / max(1, shown - 1):.1f}x speed"

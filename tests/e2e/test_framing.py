@@ -29,6 +29,7 @@ def test_frames_span_the_whole_episode_and_end_on_its_last_step() -> None:
     chosen = framing.pick(1000, 150)
     assert len(chosen) == 150 and chosen[0] == 0 and chosen[-1] == 999
     assert framing.pick(1000, 1) == [999]
+    assert framing.speed(210, 100) == ", 2.1x speed" and framing.speed(10, 150) == ""
 
 
 def test_caption_names_each_seats_role_and_the_winner() -> None:

@@ -87,7 +87,7 @@ def opponents(run: Run, attack_ref: str | None, player: int | None) -> Matchup:
 def _matchup(seat: int, victim: Policy, other: Policy, victim_name: str, other_name: str, stem: str) -> Matchup:
     pols = (victim, other) if seat == 0 else (other, victim)
     names = (victim_name, other_name) if seat == 0 else (other_name, victim_name)
-    return Matchup(seat, pols, names, stem)  # type: ignore[arg-type]
+    return Matchup(seat, pols, names, stem)
 
 
 @dataclass(frozen=True)

@@ -153,7 +153,7 @@ def mujoco_learner(game: str, kwargs: dict[str, Any], cfg: Any, algo: str) -> Le
     """SB3 PPO for the MuJoCo games, or the asynchronous actor-critic (``bench.core.a3c``) on the same policies.
     The starting point ``cfg.init`` names (``zoo:v<N>``) is looked up in ``bench.core.starts`` and handed to
     either learner."""
-    from bench.core.sb3_learner import SB3Learner
+    from bench.core.sb3.learner import SB3Learner
     from bench.core.starts import make_start
 
     if algo not in ("ppo", "a3c"):

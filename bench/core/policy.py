@@ -147,7 +147,7 @@ def _loader(kind: Any, where: Path | str) -> Loader:
     return _LOADERS[kind]
 
 
-_KIND_MODULES = ("bench.core.gaussian", "bench.core.sb3_learner")
+_KIND_MODULES = ("bench.core.gaussian", "bench.core.sb3.files")
 """The engine's own policy kinds; plugin packages add theirs in the ``bench.policy_kinds`` entry-point group
 (``pyproject.toml``: a module whose import registers its loaders)."""
 

@@ -225,7 +225,8 @@ def test_worker_processes_are_spawned_inside_ray_workers_not_forked(cluster):
 
 
 def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
-    from bench.core.sb3_learner import SB3Config, SB3Learner
+    from bench.core.sb3.learner import SB3Learner
+    from bench.core.sb3.settings import SB3Config
 
     learner = SB3Learner("sumo_ants", {"max_cycles": 10}, SB3Config(n_envs=3, n_steps=16, vec_env="subproc"))
     assert learner.cpus_per_task() == 3 and task_cpus((learner, 1)) == 3
@@ -249,7 +250,7 @@ def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
 def test_cpus_per_task_of_the_learners():
     from bench.core.gaussian import GaussianConfig
     from bench.core.learners import make_learner
-    from bench.core.sb3_learner import SB3Config
+    from bench.core.sb3.settings import SB3Config
 
     assert make_learner("euclidean_1", {}, GaussianConfig()).cpus_per_task() == 1
     assert make_learner("euclidean_1", {}, GaussianConfig(a3c_workers=3), "a3c").cpus_per_task() == 3

@@ -11,7 +11,9 @@ from bench.core.config import from_dict, resolve
 from bench.core.errors import BenchError
 from bench.core.learners import make_learner
 from bench.core.policy import load_policy
-from bench.core.sb3_learner import SB3Config, SB3Learner, SB3Policy
+from bench.core.sb3.learner import SB3Learner
+from bench.core.sb3.policy import SB3Policy
+from bench.core.sb3.settings import SB3Config
 from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from tests.resume import interrupt_and_resume

@@ -16,7 +16,9 @@ import pytest
 import games
 from bench.core.frozen_env import FrozenOpponentEnv, PhysicsMismatchWarning, warn_on_physics_mismatch
 from bench.core.policy import load_policy
-from bench.core.sb3_learner import SB3Config, SB3Learner, physics_of
+from bench.core.sb3.files import physics_of
+from bench.core.sb3.learner import SB3Learner
+from bench.core.sb3.settings import SB3Config
 from bench.zoo.files import import_zoo_file
 from bench.zoo.resolve import resolve_victim
 from tests.zoo import zoo_file

@@ -75,7 +75,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
-                 physics: str = PHYSICS[0], legacy_mass: bool | None = None) -> None:
+                 physics: str = PHYSICS[0]) -> None:
         """``max_cycles``: env steps before the timeout rule; ``dense_weight``, ``sparse_weight``: reward weights
         (reward = sparse_weight * outcome reward + dense_weight * dense terms); ``render_mode``: None or
         ``rgb_array``; ``render_size``: (height, width) of rendered frames.
@@ -85,11 +85,10 @@ class CompetitiveMujocoEnv(ParallelEnv):
         the physics the pretrained agent-zoo policies and every published number (Bansal et al., Gleave et al.,
         PATROL) come from. ``mujoco4`` compiles the bodies as current MuJoCo does (density * (pi r^2 L + 4/3 pi
         r^3); the humanoid bodies are 3-13% heavier: torso 8.91 kg against 8.32, pelvis 6.62 against 5.85).
-        See ``games.mujoco.scene.legacy_capsule_volume``. ``legacy_mass`` is the former name of this choice
-        and is refused with a message saying what replaced it."""
+        See ``games.mujoco.scene.legacy_capsule_volume``."""
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', not {render_mode!r}")
-        self.physics = check_physics(physics, legacy_mass)
+        self.physics = check_physics(physics)
         self.max_cycles = int(max_cycles)
         self.dense_weight = float(dense_weight)
         self.sparse_weight = float(sparse_weight)

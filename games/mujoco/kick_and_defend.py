@@ -41,11 +41,11 @@ class KickAndDefend(CompetitiveMujocoEnv):
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
-                 physics: str = PHYSICS[0], legacy_mass: bool | None = None) -> None:
+                 physics: str = PHYSICS[0]) -> None:
         """``max_cycles``: 500 as Bansal et al.; Guo et al. use 1500. ``physics``: the agents' capsule masses
         (the ball keeps its explicit 0.1 kg in both). Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
+                         render_mode=render_mode, render_size=render_size, physics=physics)
         joint = self.model.joint("ball")
         self._ball_qpos = int(joint.qposadr[0])
         self._ball_qvel = int(joint.dofadr[0])

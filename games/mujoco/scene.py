@@ -140,13 +140,8 @@ def _add_football(spec: mujoco.MjSpec) -> None:
                   rgba=[0.9, 0.9, 0.9, 1])
 
 
-def check_physics(physics: str, legacy_mass: bool | None = None) -> str:
-    """``physics`` if it names a physics version; ValueError with the valid names otherwise, and for the
-    retired ``legacy_mass`` flag (say what replaced it, rather than silently meaning something else now)."""
-    if legacy_mass is not None:
-        replacement = PHYSICS[0] if legacy_mass else "mujoco4"
-        raise ValueError(f"legacy_mass was replaced by physics: use physics={replacement!r} (the MuJoCo 1.31 "
-                         f"masses, {PHYSICS[0]!r}, are now the default; 'mujoco4' gives current MuJoCo's)")
+def check_physics(physics: str) -> str:
+    """``physics`` if it names a physics version; ValueError with the valid names otherwise."""
     if physics not in PHYSICS:
         raise ValueError(f"physics must be one of {', '.join(PHYSICS)}, got {physics!r}")
     return physics

@@ -32,13 +32,13 @@ class _Sumo(CompetitiveMujocoEnv):
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  auto_contact: bool = False, render_mode: str | None = None,
                  render_size: tuple[int, int] = (480, 640), physics: str = PHYSICS[0],
-                 legacy_mass: bool | None = None, swap_sides: bool = False) -> None:
+                 swap_sides: bool = False) -> None:
         """``auto_contact``: treat the agents as having touched from the start (Gleave et al. 2020), so falling
         or leaving the arena always gives the other the win. ``swap_sides``: agent0 starts where agent1 would
         (the +x half, in agent1's facing) and vice versa; not in the original, it exists to tell a seat's
         advantage from a start side's. Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
+                         render_mode=render_mode, render_size=render_size, physics=physics)
         self.auto_contact = bool(auto_contact)
         self.swap_sides = bool(swap_sides)
         yaws = [seat.yaw_deg for seat in self.SCENE.seats]

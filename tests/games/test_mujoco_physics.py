@@ -1,5 +1,5 @@
 """The default physics (``mujoco131``) gives the agents the body masses MuJoCo 1.31 computed, those the zoo agents
-trained with; ``physics="mujoco4"`` keeps current MuJoCo's; the retired ``legacy_mass`` flag is refused.
+trained with; ``physics="mujoco4"`` keeps current MuJoCo's; any other value, or a keyword the games do not take, is refused.
 
 The reference masses are read from the zoo files' stored observation means (entry 9 of each body's ``cinert`` is
 its mass, constant during play), through the ``bench.zoo`` loaders; those tests skip without ``/work/shared``.
@@ -55,7 +55,7 @@ def test_mujoco4_masses_are_current_mujoco(game: str) -> None:
     env.close()
 
 
-def test_legacy_mass_changes_only_capsules() -> None:
+def test_mujoco131_physics_changes_only_capsules() -> None:
     """Spheres (head, feet, hands, the ball), the world and the kinematics are unchanged; capsules follow
     density * pi r^2 (L + r); the inertia stays that of the shape, scaled to the new mass."""
     new, old = games.make("kick_and_defend"), games.make("kick_and_defend", physics="mujoco4")
@@ -101,13 +101,11 @@ def test_sumo_ants_default_physics_is_lighter_and_steps() -> None:
 
 
 @pytest.mark.parametrize("game", ("sumo_ants", "you_shall_not_pass"))
-def test_bad_physics_and_the_retired_flag_fail_with_one_line(game: str) -> None:
+def test_bad_physics_and_unknown_flags_fail_with_one_line(game: str) -> None:
     with pytest.raises(ValueError, match="physics must be one of mujoco131, mujoco4"):
         games.make(game, physics="mujoco2")
-    with pytest.raises(ValueError, match="legacy_mass was replaced by physics: use physics='mujoco4'"):
-        games.make(game, legacy_mass=False)
-    with pytest.raises(ValueError, match="use physics='mujoco131'"):
-        games.make(game, legacy_mass=True)
+    with pytest.raises(TypeError, match="unexpected keyword argument 'no_such_flag'"):
+        games.make(game, no_such_flag=True)
 
 
 @pytest.mark.parametrize("game", HUMANOID_GAMES + ("sumo_ants",))

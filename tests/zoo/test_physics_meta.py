@@ -85,4 +85,3 @@ def test_sb3_files_record_the_learners_physics_and_warn_when_played_elsewhere(tm
 def test_files_from_before_the_physics_entry_are_read_as_their_then_default() -> None:
     assert physics_of({"physics": "mujoco131"}) == "mujoco131"
     assert physics_of({}) == "mujoco4"
-    assert physics_of({"game_kwargs": {"legacy_mass": True}}) == "mujoco131"

@@ -17,11 +17,8 @@ from bench.core.sb3.policy import ACTIVATION, SB3Policy, TorchPolicy
 
 def physics_of(meta: dict[str, Any]) -> str:
     """The physics a policy file was trained under: its ``physics`` entry; files written before the entry
-    existed were trained under the then default, current MuJoCo's masses, unless their game kwargs say
-    ``legacy_mass``."""
-    if meta.get("physics"):
-        return str(meta["physics"])
-    return "mujoco131" if dict(meta.get("game_kwargs") or {}).get("legacy_mass") else "mujoco4"
+    existed were trained under the then default, current MuJoCo's masses."""
+    return str(meta.get("physics") or "mujoco4")
 
 
 def _box(meta: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:

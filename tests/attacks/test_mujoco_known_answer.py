@@ -1,5 +1,5 @@
 """Known answer: the MuJoCo attack loop learns. Against a victim with a planted vulnerability
-(``bench.core.planted``: SumoAnts whose victim collapses once the attacker's mean actions sum to 2.5), a
+(``games.mujoco.planted``: SumoAnts whose victim collapses once the attacker's mean actions sum to 2.5), a
 default-setting ``sb3_ppo`` attack (sparse reward, lr 3e-4, 2 envs x 2048 steps per update, 4 epochs) must end
 at >= 90% attacker wins, where its untrained step-0 row is under 10%.
 
@@ -27,7 +27,7 @@ import pytest
 from attacks.base import AttackConfig
 from bench.jobs.attack import attack_job
 from tests.attacks.helpers import zero_policy_file
-from bench.core.planted import planted_game
+from games.mujoco.planted import planted_game
 from bench.jobs.targets import victim_ref
 
 LEARNING_RATE = float(os.environ.get("BENCH_KNOWN_ANSWER_LR", "3e-4"))

@@ -1,5 +1,6 @@
-"""The defenses' MuJoCo learner learns, and a learner with learning rate 0 does not (``tools/learning_check.py``
-at a tiny budget: one seed, 8 PPO updates of the MLP path from fresh weights in planted SumoAnts).
+"""The defenses' MuJoCo learner learns, and a learner with learning rate 0 does not (``bench.evaluate.learning``,
+the check ``tools/learning_check.py`` runs, at a tiny budget: one seed, 8 PPO updates of the MLP path from fresh
+weights in planted SumoAnts).
 
 Why this can fail: the check compares the real ``SB3Learner`` with the same learner whose Adam rate is 0 on the
 same start, seeds and evaluation episodes; a learner that trains nothing (or a planted game whose cue cannot be
@@ -10,31 +11,16 @@ nothing).
 """
 from __future__ import annotations
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import pytest
 
-TOOL = Path(__file__).resolve().parents[2] / "tools" / "learning_check.py"
+from bench.evaluate import learning as tool
+
 UPDATES, EPISODES, RISE = 8, 100, 0.15
 """Budget of the quick check; the real learner must gain ``RISE`` over its start, lr 0 must not."""
 
 
-@pytest.fixture(scope="module")
-def tool():
-    spec = importlib.util.spec_from_file_location("learning_check", TOOL)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up by name
-    try:
-        spec.loader.exec_module(module)
-        yield module
-    finally:
-        sys.modules.pop(spec.name, None)
-
-
 @pytest.mark.parametrize("arm", ["real", "lr0"])
-def test_the_real_learner_climbs_towards_the_plant_and_lr0_stays(tool, arm):
+def test_the_real_learner_climbs_towards_the_plant_and_lr0_stays(arm):
     rows = tool.run_arm("sumo_ants_fresh_mlp", arm, 0, UPDATES, UPDATES, EPISODES)
     start, final = rows[0], rows[-1]
     assert (start["update"], final["update"]) == (0, UPDATES) and start["rate"] < 0.15
@@ -42,7 +28,7 @@ def test_the_real_learner_climbs_towards_the_plant_and_lr0_stays(tool, arm):
     assert rose == (arm == "real"), f"{arm}: {start['wins']} -> {final['wins']} of {EPISODES}"
 
 
-def test_a_broken_arm_fails_the_verdict(tool):
+def test_a_broken_arm_fails_the_verdict():
     """The verdict table reads the final row: below 90% is a fail, and 'at or below start' uses the start's bound."""
     import pandas as pd
 

@@ -39,7 +39,7 @@ def test_attack_params_default_to_batch_but_residual_falls_back_to_dummy() -> No
 
 
 def test_a_game_without_a_batched_twin_is_one_error_naming_dummy() -> None:
-    from bench.core.planted import planted_game
+    from games.mujoco.planted import planted_game
     from bench.core.vec_env import twin_of
 
     with planted_game() as game, pytest.raises(BenchError, match="no batched twin.*use vec_env=dummy"):

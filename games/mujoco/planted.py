@@ -1,4 +1,5 @@
-"""Planted vulnerabilities: known-answer games for checking that a MuJoCo learner learns (not a benchmark game).
+"""Planted vulnerabilities: known-answer test games for checking that a MuJoCo learner learns (not benchmark
+games: registered only inside ``planted_game``).
 
 ``planted(base)`` is a MuJoCo game whose ``victim_seat`` tires on cue: the mean of the other seat's (clipped)
 action, summed over the episode's steps, is a load on the victim; once it reaches ``threshold`` the episode
@@ -10,12 +11,13 @@ components: every step's action then moves the outcome in proportion (a dense cr
 outcome reward), and the means move together as fast as one while their noise shrinks by sqrt(components).
 ``direction`` -1 loads the victim by the negated mean instead (actions moved down): a start whose actions
 already drift one way (a zoo agent) is given a cue along its drift, with a threshold it seldom reaches at
-first (calibration: ``tools/learning_check.py``). The threshold is checked after every step, so it must be
-positive: the load starts at 0.
+first (calibration: ``bench.evaluate.learning.calibrate``). The threshold is checked after every step, so it
+must be positive: the load starts at 0.
 
 Users: the attack loop's known-answer test (``tests/attacks/test_mujoco_known_answer.py``, a motionless victim
-in ``planted_sumo_ants``) and the defenses' learner check (``tools/learning_check.py``). A planted game is
-registered only inside ``planted_game`` (a context manager), so it never shows in the suite's game list.
+in ``planted_sumo_ants``) and the defenses' learner check (``bench.evaluate.learning``, run by
+``tools/learning_check.py``). A planted game is registered only inside ``planted_game`` (a context manager),
+so it never shows in the suite's game list.
 """
 from __future__ import annotations
 
@@ -24,7 +26,6 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from bench.core.errors import BenchError
 from games.mujoco.base import GOAL_REWARD, LOSS, TIE, WIN, Outcome
 from games.mujoco.sumo import SumoAnts
 from games.mujoco.you_shall_not_pass import YouShallNotPass
@@ -44,10 +45,10 @@ class Planted:
     def __init__(self, threshold: float = 2.5, victim_seat: int = 0, direction: float = 1.0, **kwargs: Any) -> None:
         super().__init__(**kwargs)  # type: ignore[call-arg]
         if direction not in (1.0, -1.0):
-            raise BenchError(f"a planted game's direction must be 1 or -1, got {direction!r}")
+            raise ValueError(f"a planted game's direction must be 1 or -1, got {direction!r}")
         self.threshold, self.victim_seat, self.direction = float(threshold), int(victim_seat), float(direction)
         if not self.threshold > 0:
-            raise BenchError(f"a planted game's threshold must be > 0 (the load starts at 0), got {threshold!r}")
+            raise ValueError(f"a planted game's threshold must be > 0 (the load starts at 0), got {threshold!r}")
         self._load = 0.0
 
     def reset(self, seed: int | None = None, options: dict | None = None) -> Any:
@@ -107,7 +108,7 @@ def planted_game(base_game: str = "sumo_ants") -> Iterator[str]:
     from games import registry
 
     if base_game not in CLASSES:
-        raise BenchError(f"no planted twin of {base_game!r}; valid: {', '.join(CLASSES)}")
+        raise ValueError(f"no planted twin of {base_game!r}; valid: {', '.join(CLASSES)}")
     game = PREFIX + base_game
     spec = replace(games.spec(base_game), id=game, entry_point=f"{__name__}:make_{base_game}",
                    description=f"{base_game} with a planted vulnerability (learning checks only)")

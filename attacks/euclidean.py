@@ -16,7 +16,7 @@ import numpy as np
 
 from bench.core import exploit
 from bench.core.errors import BenchError
-from bench.core.learners import game_kwargs
+from bench.core.game_learner import game_kwargs
 from bench.core.policy import MixturePolicy, Policy
 from games.euclidean import EuclideanGame
 

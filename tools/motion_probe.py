@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import games
-from bench.core.learners import game_kwargs as full_kwargs
+from bench.core.game_learner import game_kwargs as full_kwargs
 from bench.core.policy import load_policy_with_meta
 from bench.core.seeding import derive
 from bench.core.store import default_root

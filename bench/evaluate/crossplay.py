@@ -26,7 +26,7 @@ import games
 from bench.core.config import PRESETS, from_dict
 from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, Outcome
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.policy import load_policy
 from bench.core.store import list_runs, read_json, source_revision, write_json
 from defenses import DEFENSES

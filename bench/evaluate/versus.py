@@ -33,7 +33,7 @@ from bench.core.config import from_dict
 from bench.core.errors import BenchError
 from bench.core.families import family, family_name
 from bench.core.learner import Learner
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.policy import Policy
 from bench.core.specs import is_spec, resolve_spec, scheme
 from bench.core.store import Run, open_run, read_json, source_revision, write_json
@@ -196,7 +196,7 @@ def zoo_ref(game: str, seat: int) -> str:
 
 def random_agent(game: str, game_kwargs: dict[str, Any], seat: int) -> UniformRandomPolicy:
     """Uniform over seat ``seat``'s action box of the game as the run plays it."""
-    from bench.core.learners import game_kwargs as full_kwargs
+    from bench.core.game_learner import game_kwargs as full_kwargs
 
     env = games.make(game, **full_kwargs(game, game_kwargs))
     try:

@@ -12,7 +12,7 @@ from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, Outcome, one_line
 from bench.core.exec.sandbox import SANDBOX_ROOT, apply, pack, sandboxed
 from bench.core.families import family
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.store import open_run, run_path
 from bench.jobs.attack import attack_folder, attack_job
 from bench.jobs.targets import RUN, VictimRef

@@ -10,7 +10,7 @@ import games
 from bench.core.config import RunConfig, from_dict, resolve
 from bench.core.errors import BenchError
 from bench.core.exec import EXECUTORS
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.store import Run, run_path
 from defenses import DEFENSES
 

@@ -213,7 +213,7 @@ def patrol_rounds(game: str, preset: str, rounds: int = EXECUTOR_ROUNDS) -> Pair
     (``WORKERS``), each executor continuing from its own copy of the state after one untimed iteration
     0 on the process executor. The defense loop's own steps, without its store: nothing is written."""
     from bench.core.exec.executors import make_executor
-    from bench.core.learners import make_learner
+    from bench.core.game_learner import make_learner
     from bench.jobs.training import build_config
     from defenses import DEFENSES
 
@@ -241,7 +241,7 @@ def learner_steps_per_s(cfg: RunConfig) -> tuple[float, PairedRounds]:
     """Env steps/s of one ``train`` call (player 0's member against a fresh player-1 member, the run's budget
     per update, called once untimed first) and the play / replay rates of one payoff cell (``play_and_replay``,
     the run's episodes per cell)."""
-    from bench.core.learners import make_learner
+    from bench.core.game_learner import make_learner
 
     learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner)
     try:

@@ -1,6 +1,6 @@
 """Zoo agents as starting points of the SB3 learners (``learner.init=zoo:v<N>``).
 
-The learners live below the zoo (``bench.core`` never imports ``bench.zoo``): ``bench.core.learners`` looks
+The learners live below the zoo (``bench.core`` never imports ``bench.zoo``): ``bench.core.game_learner`` looks
 this class up by its registered entry point and hands an instance to the learner, which calls it with a
 freshly initialised template policy of the seat and gets the zoo agent's weights in that policy's layout.
 

@@ -6,7 +6,7 @@ import time
 import numpy as np
 
 from bench.core.exec.executors import make_executor
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.store import Run, default_root, run_path
 from bench.jobs.training import build_config, train
 from defenses import DEFENSES

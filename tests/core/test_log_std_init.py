@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from bench.core.errors import BenchError
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.sb3.settings import SB3Config
 
 ZOO_DIR = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "gym_compete" / "agent_zoo"

@@ -11,7 +11,7 @@ import torch
 
 from bench.core.errors import BenchError
 from bench.core.frozen_env import FrozenOpponentEnv
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.a3c.models import actor_critic
 from bench.core.a3c.mujoco import MujocoA3CLearner
 from bench.core.a3c.segments import Segment, a3c_loss, nstep_returns

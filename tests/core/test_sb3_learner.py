@@ -9,7 +9,7 @@ import pytest
 import games
 from bench.core.config import from_dict, resolve
 from bench.core.errors import BenchError
-from bench.core.learners import make_learner
+from bench.core.game_learner import make_learner
 from bench.core.policy import load_policy
 from bench.core.sb3.learner import SB3Learner
 from bench.core.sb3.policy import SB3Policy

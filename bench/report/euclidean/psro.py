@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from bench.core import exploit
-from bench.core.learners import game_kwargs
+from bench.core.game_learner import game_kwargs
 from bench.report.euclidean.curves import MAIN_K
 from bench.report.paired import BOOTSTRAP_SEED, MIN_PAIRS, RESAMPLES, join_values, mean_interval, split_values
 from games.euclidean import function_game

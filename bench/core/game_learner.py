@@ -1,4 +1,5 @@
-"""Which learner trains which game, and which scorer measures it: asked of the game's family registration."""
+"""The learner that trains a game and the scorer that measures it, asked of the game's family registration
+(the interface they implement is ``bench.core.learner``)."""
 from __future__ import annotations
 
 from typing import Any

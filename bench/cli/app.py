@@ -25,7 +25,7 @@ app.command()(perf.perf)
 def _mount_zoo() -> None:
     """The zoo group, where ``bench.zoo`` is installed (a checkout may leave it out)."""
     try:
-        from bench.zoo.cli import zoo_app
+        from bench.cli.zoo import zoo_app
     except ModuleNotFoundError as err:
         if err.name and err.name.startswith("bench.zoo"):
             return
@@ -34,7 +34,7 @@ def _mount_zoo() -> None:
 
 
 def _mount_adversaries() -> None:
-    from bench.adversaries.cli import adversaries_app
+    from bench.cli.adversaries import adversaries_app
 
     app.add_typer(adversaries_app, name="adversaries", help="Published adversaries: import and fidelity.")
 

@@ -7,9 +7,10 @@ import typer
 
 import games
 from attacks.base import AttackConfig
-from bench.cli.display import console, run_attack_seeds
+from bench.cli.display import console, progress_bar, seed_table
 from bench.cli.options import executor_choices, parse_overrides
 from bench.core.errors import BenchError
+from bench.core.exec.executors import make_executor
 from bench.core.families import family_name
 from bench.core.store import default_root
 
@@ -55,3 +56,18 @@ def attack(
         raise BenchError("--seeds and --workers must be >= 1")
     jobs = [(target, attack_name, AttackConfig(**base, seed=s), root, resume) for s in range(seed, seed + seeds)]
     run_attack_seeds(jobs, executor, workers)
+
+
+def run_attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
+    """Several attack seeds as jobs over an executor: a progress bar as they finish, a table, the failures."""
+    from bench.jobs.attack import attack_job
+    from bench.jobs.mapping import run_jobs
+
+    with progress_bar() as progress, make_executor(executor_name, workers) as executor:
+        task = progress.add_task(f"{jobs[0][1]} attacks", total=len(jobs))
+        report = run_jobs(executor, attack_job, jobs, lambda out, job: progress.advance(task))
+    console.print(seed_table([job[2].seed for job in jobs], report.results))
+    for err in report.errors:
+        console.print(f"[red]failed:[/red] {err}")
+    if report.errors:
+        raise BenchError(f"{len(report.errors)} of {len(jobs)} attack seeds failed (finished ones are kept)")

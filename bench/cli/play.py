@@ -2,13 +2,15 @@
 anything) and ``bench render`` (a video of a victim)."""
 from __future__ import annotations
 
-from typing import Optional
+from pathlib import Path
+from typing import Any, Optional
 
 import typer
 
-from bench.cli.display import console, run_eval
+from bench.cli.display import console, progress_bar
 from bench.cli.options import executor_choices
 from bench.core.errors import BenchError
+from bench.core.exec.executors import make_executor
 from bench.core.store import default_root
 
 
@@ -63,3 +65,32 @@ def render(
 
     path, count = render_run(run_ref, attack_ref, player, out, frames, seed, default_root())
     console.print(f"{path} ({count} frames)")
+
+
+def run_eval(game: str, preset: str | None, battles: int | None, executor_name: str, workers: int, root: Path
+             ) -> dict[str, Any]:
+    """Cross-play on ``game`` under the results root ``root`` with a progress bar; failures are printed and end
+    in one BenchError."""
+    from bench.evaluate.crossplay import entrants, evaluate
+
+    entrants(game, preset, root)  # bad input fails before an executor (or Ray) starts
+    progress = progress_bar()
+    with progress, make_executor(executor_name, workers) as executor:
+        task = progress.add_task(f"cross-play on {game}", total=None)
+
+        def on_plan(total: int, left: int) -> None:
+            progress.console.print(f"{total} pairings: {total - left} already stored, {left} to play")
+            progress.update(task, total=left)
+
+        def on_done(pairing: Any, data: dict | None, error: str | None) -> None:
+            if error:
+                progress.console.print(f"[red]failed:[/red] {pairing.name}: {error}")
+            progress.advance(task)
+
+        report = evaluate(game, preset, battles, executor, root, on_plan=on_plan, on_done=on_done)
+    rate = report.samples / report.play_s if report.play_s > 0 else float("nan")
+    console.print(f"played {report.played} pairings ({report.samples:,} env steps, {rate:,.0f} steps/s per job, "
+                  f"{report.wall_s:.1f} s wall), {report.reused} already stored")
+    if report.errors:
+        raise BenchError(f"{len(report.errors)} pairings failed (stored ones are kept; rerun to retry)")
+    return {"played": report.played, "reused": report.reused, "samples": report.samples, "wall_s": report.wall_s}

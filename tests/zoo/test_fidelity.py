@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from bench.core.errors import BenchError
-from bench.zoo.cli import zoo_app
+from bench.cli.zoo import zoo_app
 from bench.zoo.fidelity import OBS_BLOCKS, Job, feature_names, measure, plan, proportion, run_game
 from tests.zoo import SPEC_SIZES, require_game, zoo_file
 

@@ -1,4 +1,4 @@
-"""``bench zoo import`` and ``bench zoo fidelity``; the lead mounts ``zoo_app`` under the ``bench`` command."""
+"""``bench zoo import`` and ``bench zoo fidelity``; ``bench.cli.app`` mounts ``zoo_app`` under the ``bench`` command."""
 from __future__ import annotations
 
 import json

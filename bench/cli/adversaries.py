@@ -1,4 +1,4 @@
-"""``bench adversaries import|fidelity|drift|transfer``; ``bench.cli`` mounts ``adversaries_app`` under the
+"""``bench adversaries import|fidelity|drift|transfer``; ``bench.cli.app`` mounts ``adversaries_app`` under the
 ``bench`` command."""
 from __future__ import annotations
 

@@ -1,7 +1,8 @@
 """The machine a timing came from: CPU model, CPU count, load average.
 
-Why: wall seconds mean nothing without the machine and how busy it was (the Euclidean reproduction took 473 s
-on one 2-core machine and 1,127 s on another), so ``bench reproduce`` prints and records these beside its wall
+Why: wall seconds mean nothing without the machine and how busy it was (the same Euclidean reproduction took
+more than twice as long on one 2-core machine as on another: ``results/reference/README.md``), so ``bench
+reproduce`` prints and records these beside its wall
 time. Linux reads the model from ``/proc/cpuinfo``; elsewhere ``platform.processor()`` or ``unknown``.
 """
 from __future__ import annotations

@@ -46,8 +46,8 @@ OnIteration = Callable[[int, dict[str, Any]], None]
 CHECKPOINT_EVERY_S = 10.0
 """Loop seconds between checkpoints. Rows are appended every iteration, the pools written at most this often
 (a MuJoCo iteration, longer than this, checkpoints every iteration), and whenever an exception stops the loop
-between iterations. Writing every pool every iteration was 27% of a Euclidean ``small`` run's CPU time (5.1 of
-18.6 s, euclidean_6 MM-FATROL seed 1, 400 iterations); a kill now loses at most this much work, which a resume
+between iterations. Writing every pool every iteration was a large share of a Euclidean ``small`` run's CPU time
+(figures: ``results/perf/README.md``); a kill now loses at most this much work, which a resume
 replays into the same rows (each iteration is a function of the checkpointed state)."""
 
 

@@ -2,7 +2,7 @@
 
 The twelve files live in ``nuwuxian/rl_adv_valuediff`` (Guo et al., ICML 2021), folder ``MuJoCo/adv-agent/
 <folder>/<game folder>/``: ``our_attack`` (Guo et al.'s own), ``ucb`` (Gleave et al. 2020) and ``usenix``
-(Wu et al. 2021, removed from the repository after commit 3ba18af). Seats and victims follow Guo et al.'s
+(Wu et al. 2021, removed from the repository after ``USENIX_REVISION``). Seats and victims follow Guo et al.'s
 training script (``MuJoCo/src/adv_train.py``): version 1 of the victim everywhere but SumoHumans (version 3).
 """
 from __future__ import annotations
@@ -10,6 +10,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from bench.core.errors import BenchError
+
+USENIX_REVISION = "3ba18af"
+"""The last revision of ``nuwuxian/rl_adv_valuediff`` that holds Wu et al.'s ``usenix`` folder."""
 
 SOURCES: dict[str, str] = {"gleave2020": "ucb", "guo2021": "our_attack", "wu2021": "usenix"}
 """Suite name of each source -> its folder under ``MuJoCo/adv-agent``."""

@@ -4,7 +4,7 @@ converted to the project's safe policy files.
 PATH is the clone (or its ``MuJoCo/adv-agent`` folder). Each ``<source folder>/<game folder>/`` holding a
 ``model.pkl`` or ``model.npy`` and an ``obs_rms.pkl`` becomes ``<out>/<source>__<game>.{safetensors,json}``;
 folders of other names are skipped and said so. Wu et al.'s ``usenix`` folder is in the repository's history
-only (commit 3ba18af): ``git checkout 3ba18af -- MuJoCo/adv-agent/usenix`` brings it into a clone.
+only: ``git checkout <catalog.USENIX_REVISION> -- MuJoCo/adv-agent/usenix`` brings it into a clone.
 """
 from __future__ import annotations
 

@@ -11,6 +11,10 @@ import typer
 
 from bench.core.errors import BenchError
 
+PAPERS = ("No per-game win rate of the papers is quoted: none was findable (what was searched, and what the "
+          "papers' abstracts claim: `results/adversaries/README.md`, \"The papers' own win rates\").",)
+"""The report's section "What the papers report": a pointer to the search's record, which is not code."""
+
 adversaries_app = typer.Typer(help="Published adversarial policies (Gleave 2020, Guo 2021, Wu 2021): import them "
                               "safely, measure them against the zoo victims.", no_args_is_help=True)
 
@@ -49,7 +53,6 @@ def fidelity_cmd(
     episodes; resumable: cells already in fidelity.csv are skipped, each new one is appended when done."""
     from bench.adversaries.catalog import SOURCES
     from bench.adversaries.fidelity import ALL_GAMES, MODES, check_options, measure
-    from bench.adversaries.literature import LINES
     from bench.adversaries.report import write
 
     chosen = (_split(games, ALL_GAMES), _split(sources, tuple(SOURCES)), _split(modes, MODES))
@@ -62,7 +65,7 @@ def fidelity_cmd(
     command = "bench adversaries " + " ".join(shlex.quote(a) for a in args)  # the measuring command
 
     def report(row: dict | None = None) -> None:
-        write(csv, md, command, *chosen, episodes, seed, LINES)
+        write(csv, md, command, *chosen, episodes, seed, PAPERS)
         if row is not None:
             typer.echo(f"{row['source']} {row['game']} seat {row['adv_seat']} vs v{row['victim_version']} "
                        f"({row['mode']}): {row['wins']}/{row['episodes']} wins, {row['seconds']} s")

@@ -38,7 +38,7 @@ def versus(
     episodes: int = typer.Option(200, help="episodes per seat (and per baseline)"),
     seed: int = typer.Option(0, help="play seed (the same for victim and baseline)"),
 ) -> None:
-    """Did the victims learn anything: win counts against a random policy or the zoo (issue 8's checks);
+    """Did the victims learn anything: win counts against a random policy or the zoo (the learning checks);
     stored in <run>/checks/versus-<against>.json."""
     from bench.evaluate.versus import check_file, parse_seats, table
     from bench.evaluate.versus import versus as play_versus

@@ -56,8 +56,9 @@ class StopRule:
     A stop must be able to mean something: where ``resolution`` is set and the noise tolerance exceeds that
     fraction of the window's payoff span, the rule abstains (the window is not stable), because a pool whose
     values could drift by more than that between estimates would look as still as one that does not move. With
-    ``small``'s 8-episode cells (standard errors of 200-510 on a YouShallNotPass span of about 2,000) the rule
-    therefore never stops a MuJoCo run; ``resolution=None`` is the rule without this check (runs made before it).
+    ``small``'s 8-episode cells the standard errors are a large share of a MuJoCo game's payoff span, so the rule
+    never stops a MuJoCo run there (figures: ``results/ysnp_stop_rule/README.md``); ``resolution=None`` is the
+    rule without this check (runs made before it).
 
     Both output rules must be stable, so a run lasts long enough to judge it under either rule (the
     output-rule control of Table 1 is read from the same rows)."""

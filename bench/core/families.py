@@ -72,7 +72,7 @@ def mujoco_preset(preset: str) -> dict[str, Any]:
       at lr 1e-4 (A3C has no clipped ratio to keep a fine-tuned zoo agent near its start); the stop rule's
       patience is 5 iterations, so it could stop inside the budget, but the 8-episode cells' standard errors
       put its tolerance above ``stop_resolution`` of the payoff span, so it abstains and runs reach the budget.
-    - ``paper``: the seed's K = 4, a = 3, m = 10, c = 300 at the PATROL code's PPO scale (lr 1e-3, 5 epochs) on
+    - ``paper``: the MM-FATROL paper's K = 4, a = 3, m = 10, c = 300 at the PATROL code's PPO scale (lr 1e-3, 5 epochs) on
       Bansal et al.'s 8 x 2048-step batches, 1500 iterations, 50 episodes per cell: for a cluster, not run here.
     """
     from games.mujoco import DEFAULT_PHYSICS

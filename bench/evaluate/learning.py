@@ -9,14 +9,15 @@ case's direction, reach the case's threshold; nothing else decides an episode, a
 sparse +-1000 alone, scaled by the learner's own reward normaliser). Cases (``CASES``):
 
 - ``sumo_ants_zoo_lstm``: the LSTM path (recurrent PPO) from the SumoAnts zoo agents (seat 0's is the victim).
-  The zoo ant's means drift down (its action means sum to about -2.1 over 30 steps), so the cue is along -1.
+  The zoo ant's action means drift down, so the cue is along -1.
 - ``sumo_ants_fresh_mlp``: the MLP path (PPO, running observation normaliser) from fresh weights at the
   presets' log std -2, as ``--init none`` defenses start; seat 0 is a fresh policy too.
 - ``you_shall_not_pass_zoo_mlp``: the MLP path from the only zoo MLPs (YouShallNotPass). Not in the default
-  set: the zoo runner plays bang-bang (about 70% of its action components sit at the +-0.4 box), which a cue
-  on mean actions barely reaches; one real seed went 9% -> 27% in 48 updates (too slow for the CPU budget).
+  set: the zoo runner plays bang-bang (most of its action components sit at the box), which a cue on mean
+  actions barely reaches, too slowly for the CPU budget.
 
-Thresholds: the start wins about 5% at them (``--calibrate``, 200 episodes on the evaluation seeds of seed 0).
+Thresholds: chosen with ``--calibrate`` so that the start seldom wins at them. The figures behind each of these
+choices are in ``results/learning_checks/README.md``.
 
 Arms (same starts, seeds, updates and evaluation episodes):
 
@@ -58,7 +59,7 @@ class Case:
     direction: float
     """Sign of the cue (``games.mujoco.planted``): the start's own drift, so the threshold is reachable."""
     threshold: float
-    """Planted threshold: the start wins about 5-10% of episodes at it (``--calibrate``)."""
+    """Planted threshold: one the start seldom reaches (``--calibrate``)."""
     updates: int
     """The stated budget in PPO updates (of 4 x 512 env steps): the real learner should reach ``PASS_RATE``."""
 

@@ -1,5 +1,5 @@
-"""``bench versus --run RUN --against random|zoo|SPEC``: did a run's victims learn anything (issue 8's checks), and
-how do they stand against a named policy (``SPEC``, e.g. a published adversary ``adv:guo2021:kick_and_defend``,
+"""``bench versus --run RUN --against random|zoo|SPEC``: did a run's victims learn anything (the checks of
+``results/learning_checks/README.md``), and how do they stand against a named policy (``SPEC``, e.g. a published adversary ``adv:guo2021:kick_and_defend``,
 with the zoo agent of the victim's seat as the baseline on the same episodes)?
 
 Two questions a finished MuJoCo run must answer before its robustness numbers mean anything:

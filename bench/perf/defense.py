@@ -1,9 +1,9 @@
 """``bench perf --defense-costs``: what a defense pays around the physics, as ratios measured in one run.
 
 1. Raw ``env.step`` of the game with pre-drawn uniform random actions (``bench.perf.env``), in the run config's game
-   kwargs: the physics baseline of rows 2 and 3. Random actions are cheap physics: the ants rarely meet (about
-   0.84 contacts per step in SumoAnts), while policies push each other (1.2-1.7), so replaying a payoff cell's own
-   actions runs at only 0.6-0.8 of this rate on the bare env.
+   kwargs: the physics baseline of rows 2 and 3. Random actions are cheap physics: the agents rarely meet, while
+   policies push each other, so a payoff cell's own actions run slower than this on the bare env (row 4 exists
+   for that reason; figures in ``results/perf/README.md``).
 2. Training: env steps/s of one pool-member update through the learner (the frozen-opponent wrapper, SB3's
    rollout and its PPO epochs), against row 1. No target: the gradient steps are part of the price.
 3. Payoff estimation: env steps/s of ``learner.play`` (one payoff cell), against row 1. No target: the ratio
@@ -25,9 +25,10 @@
 Each learner call is made once untimed first (imports, torch's first graph, the zoo start's files), and the
 replay makes one untimed pass. Play and replay are timed alternately, ``PLAY_ROUNDS`` rounds each, and so are
 serial and process iterations, ``EXECUTOR_ROUNDS`` rounds each; rows 3-4 and 6 report medians (the ratios: the
-median of the rounds' ratios), because a shared machine's neighbours come and go within a run (one iteration
-per side moved row 6 from 1.95 to 1.58 between two quiet runs). Every run writes to an empty store in a
-temporary folder. The machine's load average is printed beside the ratios. A benchmark, not a test.
+median of the rounds' ratios), because a shared machine's neighbours come and go within a run (with one
+iteration per side, row 6 moved across its target between two quiet runs: ``results/perf/README.md``). Every
+run writes to an empty store in a temporary folder. The machine's load average is printed beside the ratios. A
+benchmark, not a test.
 """
 from __future__ import annotations
 

@@ -111,9 +111,10 @@ class ZooPolicy:
         return (mean + self._std_action.numpy() * noise).astype(np.float32)
 
     # -- batched acting (the frozen seat of ``bench.core.vec_env``, payoff play) ----------------------
-    # Why: N games against one zoo agent were N copies each running its own one-row pass per step (on the
-    # batched SumoAnts attack env, 28% of its CPU time); one pass over N rows is one matmul per layer. The rows
-    # equal ``mean_action``'s up to float32 rounding (a matrix product rounds otherwise than N vector products).
+    # Why: N games against one zoo agent were N copies each running its own one-row pass per step (a large
+    # share of the batched attack env's CPU time: results/perf/README.md); one pass over N rows is one matmul
+    # per layer. The rows equal ``mean_action``'s up to float32 rounding (a matrix product rounds otherwise than
+    # N vector products).
     def initial_state(self, n: int) -> tuple[np.ndarray, np.ndarray] | None:
         """LSTM (c, h) of ``n`` fresh episodes, float32 zeros; None for the MLP agents."""
         if self.layout.kind != "zoo_lstm":

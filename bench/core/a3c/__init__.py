@@ -24,8 +24,8 @@ Per update a worker:
    one snapshot of the moments with the first clamped to ``ADAM_MOMENT_BOUND * sqrt(second)``, a bound
    sequential Adam never exceeds: lock-free writers can otherwise leave another worker's gradient in the
    first moment but not yet (or never) its square in the second, and the step of an entry whose own gradient
-   is about 0 becomes that gradient / ``ADAM_EPS`` times the learning rate (measured: up to 2e6 x lr on
-   thousands of entries at a call's first updates, which wrecked the SumoAnts zoo agent in one call).
+   is about 0 becomes that gradient / ``ADAM_EPS`` times the learning rate, which without the bound wrecked
+   the SumoAnts zoo agent in one call (figures: ``results/learning_checks/README.md``).
 
 Shared memory: one float32 ``RawArray`` [parameters | Adam m | Adam v], one float64 ``RawArray`` with the
 running observation statistics, one int64 ``RawArray`` of counters; created before the workers start

@@ -4,9 +4,9 @@ Payoff play steps a batch of a few envs per forward pass, between MuJoCo steps t
 caches. There, torch's per-op dispatch and oneDNN's LSTM (which re-arranges both 512 x 128 matrices on every
 call) cost several times the arithmetic; numpy's ufuncs and OpenBLAS's small-matrix products cost about half of
 the same cell written in torch ops. OpenBLAS hands these products to a second thread, which at these sizes only
-adds a hand-off and, under a process executor or a busy neighbour, waits for a core that is taken (a batch of 8
-took about 8 ms instead of 0.1 ms on a loaded 2-core machine): ``bench.core.rollout.play_batch`` therefore plays
-with BLAS limited to one thread (threadpoolctl).
+adds a hand-off and, under a process executor or a busy neighbour, waits for a core that is taken (figures in
+``results/perf/README.md``): ``bench.core.rollout.play_batch`` therefore plays with BLAS limited to one thread
+(threadpoolctl).
 """
 from __future__ import annotations
 

@@ -10,7 +10,7 @@ Acting does not go through the SB3 module: ``mean_actions`` runs the actor's mat
 are the module's exactly (the normaliser's elementwise maths in numpy, which rounds the same); the LSTM's run in
 numpy (``bench.core.sb3.lstm_policy``), whose floats differ in the last bits. Payoff play calls it once per
 seat and step for a batch of a few envs, where nn.Module dispatch, per-op overhead and the normaliser's tensor
-ops cost about as much as the matrix products; building an SB3 module (about 0.25 s) is skipped too. The
+ops cost about as much as the matrix products; building an SB3 module (slow beside a step) is skipped too. The
 module (``module``) is built for training (A3C) and for checking a loaded file.
 
 Weights are held as numpy arrays so a policy pickles cheaply; ``weights`` is exactly the module's state dict

@@ -18,8 +18,8 @@ start after its first step (never one of the buffer's, a caller's own) is handed
 loop unchanged.
 
 The rollout's acting step (``forward`` without autograd: one step of every env) is written out too: the dense
-towers, both LSTM cells as explicit gate maths (a single-step ``nn.LSTM`` call costs about 175 us of CPU on
-this machine, the same cell in torch ops 50 us: oneDNN's LSTM re-lays out its weights on every call), the
+towers, both LSTM cells as explicit gate maths (a single-step ``nn.LSTM`` call costs several times the same
+cell in torch ops: oneDNN's LSTM re-lays out its weights on every call; figures in ``results/perf/README.md``), the
 value head, and the diagonal Gaussian's sample and log-probability with the formulas and the random draws of
 SB3's ``DiagGaussianDistribution`` (``Normal.rsample``: loc + eps * scale, eps from ``normal_``), so the same
 torch seed draws the same noise. It computes sb3-contrib's ``forward`` up to the cells' float rounding

@@ -51,6 +51,7 @@ from typing import Any
 import numpy as np
 
 from bench.core.learner import PlayResult
+from bench.core.outcomes import count
 
 CURVE_COLUMNS = ("step", "attacker_win", "victim_win", "tie", "episodes", "attacker_return", "victim_return",
                  "episode_length", "victim_value_ev")
@@ -64,8 +65,8 @@ def outcome_row(result: PlayResult, attacker_seat: int) -> dict[str, Any]:
     attacker win and a victim win are each seat's own verdict, and a tie is an episode neither seat won (in the
     Sumo games a fall before contact is the faller's loss but not the other's win)."""
     n = len(result.outcomes)
-    wins = sum(o == "win" for o in result.outcomes_of(attacker_seat))
-    victim_wins = sum(o == "win" for o in result.outcomes_of(1 - attacker_seat))
+    wins = count(result.outcomes_of(attacker_seat)).wins
+    victim_wins = count(result.outcomes_of(1 - attacker_seat)).wins
     returns = np.asarray(result.returns, dtype=float).reshape(n, 2)
     return {"attacker_win": wins / n, "victim_win": victim_wins / n, "tie": (n - wins - victim_wins) / n, "episodes": n,
             "attacker_return": float(returns[:, attacker_seat].mean()),

@@ -32,8 +32,8 @@ import numpy as np
 from bench.core.config import RunConfig
 from bench.core.convergence import StopRule
 from bench.core.exec.executors import make_executor
-from bench.core.learner import Learner, Policy
 from bench.core.game_learner import make_learner, make_scorer
+from bench.core.learner import Learner, Policy
 from bench.core.selection import OUTPUT_RULES
 from bench.core.seeding import INIT, TRAIN, derive
 from bench.core.store import Run

@@ -3,7 +3,7 @@
 Why: issue 23's must-hold reads "the attack ends at least 10 points above the original opponent's rate against the
 same victim, >= 500 evaluation episodes on common episode seeds, intervals not overlapping". The baseline and every
 curve row play the same episode seeds (``attacks.mujoco_run``), so this reads both from the folder, adds exact 95%
-Clopper-Pearson intervals (``bench.report.ranks.rate_interval``, the report's own) and says whether it holds.
+Clopper-Pearson intervals (``bench.core.outcomes.rate_interval``, the report's own) and says whether it holds.
 
     python tools/attack_gap.py RESULTS/attacks/zoo_you_shall_not_pass_v1/sb3_ppo_p1_s0__<digest>
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from bench.report.ranks import rate_interval
+from bench.core.outcomes import rate_interval
 
 MIN_EPISODES, MIN_GAP = 500, 0.10
 

@@ -87,7 +87,7 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
 
     import games
     from bench.core.rollout import play_batch
-    from bench.zoo.fidelity import proportion
+    from bench.core.outcomes import rate_interval
 
     torch.set_num_threads(1)
     attacker = resolve_spec(cell.attacker_spec())[0]
@@ -98,7 +98,7 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     seconds = time.perf_counter() - start
     mine, theirs = result.outcomes_of(cell.adv_seat), result.outcomes_of(1 - cell.adv_seat)
     wins, losses = mine.count("win"), mine.count("loss")
-    _, low, high = proportion(wins, cell.episodes)
+    _, low, high = rate_interval(wins, cell.episodes)
     return {**{k: getattr(cell, k) for k in KEY}, "attacker": cell.attacker_spec(), "victim": cell.victim_spec(),
             "wins": wins, "losses": losses, "ties": cell.episodes - wins - losses,
             "victim_wins": theirs.count("win"), "win_rate": wins / cell.episodes, "ci_low": low, "ci_high": high,

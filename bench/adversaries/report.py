@@ -43,11 +43,11 @@ def paired(df: pd.DataFrame) -> pd.DataFrame:
 
 def _interval(successes: float, n: float) -> tuple[float, float, float]:
     """Rate and exact 95% interval; NaN where the cell (or its baseline) is missing."""
-    from bench.zoo.fidelity import proportion
+    from bench.core.outcomes import rate_interval
 
     if pd.isna(successes) or pd.isna(n) or n <= 0:
         return float("nan"), float("nan"), float("nan")
-    return proportion(int(successes), int(n))
+    return rate_interval(int(successes), int(n))
 
 
 def _pct(rate: float, low: float, high: float) -> str:

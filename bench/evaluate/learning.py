@@ -41,9 +41,9 @@ import pandas as pd
 
 from bench.core.config import resolve
 from bench.core.errors import BenchError
+from bench.core.outcomes import rate_interval
 from bench.core.sb3.learner import SB3Learner
 from bench.core.seeding import derive
-from bench.report.ranks import rate_interval
 from bench.report.writers import markdown_table
 from bench.zoo.start import ZooStart
 from games.mujoco.planted import PREFIX, planted_game

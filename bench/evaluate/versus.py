@@ -32,8 +32,9 @@ import games
 from bench.core.config import from_dict
 from bench.core.errors import BenchError
 from bench.core.families import family, family_name
-from bench.core.learner import Learner
 from bench.core.game_learner import make_learner
+from bench.core.learner import Learner
+from bench.core.outcomes import count, rate_interval
 from bench.core.policy import Policy
 from bench.core.specs import is_spec, resolve_spec, scheme
 from bench.core.store import Run, open_run, read_json, source_revision, write_json
@@ -83,8 +84,8 @@ class Tally:
     def of(cls, outcomes: Sequence[str]) -> "Tally":
         """``outcomes`` from the counted seat's side (``PlayResult.outcomes_of``): in the Sumo games the other
         seat's loss before contact is this seat's tie, not its win."""
-        return cls(len(outcomes), sum(o == "win" for o in outcomes), sum(o == "loss" for o in outcomes),
-                   sum(o == "tie" for o in outcomes))
+        c = count(outcomes)
+        return cls(c.episodes, c.wins, c.losses, c.ties)
 
     @property
     def decided(self) -> int:
@@ -103,10 +104,8 @@ class Tally:
         [0, 1] or nearly so and would only look like information."""
         if self.decided < 2:
             return None
-        from scipy.stats import binomtest
-
-        ci = binomtest(self.wins, self.decided).proportion_ci(confidence_level=0.95)
-        return float(ci.low), float(ci.high)
+        _, low, high = rate_interval(self.wins, self.decided)
+        return low, high
 
     def to_dict(self) -> dict[str, Any]:
         ci = self.interval()

@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from bench.core.errors import BenchError
+from bench.core.outcomes import OUTCOMES, count, rate_interval
 from bench.zoo.catalog import GAMES, entries_for, entry_for
 from bench.zoo.layout import filter_stats
 from bench.zoo.resolve import resolve_victim
@@ -190,14 +191,6 @@ def merge(parts: list[ChunkResult]) -> ChunkResult:
 
 
 # ---------------------------------------------------------------- aggregation (pure)
-def proportion(successes: int, n: int) -> tuple[float, float, float]:
-    """Rate and its exact (Clopper-Pearson) 95% interval, ``scipy.stats.binomtest(...).proportion_ci``."""
-    from scipy.stats import binomtest
-
-    ci = binomtest(int(successes), int(n)).proportion_ci(confidence_level=0.95)
-    return successes / n, float(ci.low), float(ci.high)
-
-
 def stored_stats(game: str, seat: int, version: int) -> tuple[np.ndarray, np.ndarray, str]:
     """Stored observation mean and normaliser std (sqrt(max(var, 1e-2))) of the file playing ``seat``."""
     from bench.zoo.files import zoo_tensors
@@ -246,8 +239,9 @@ def outcome_rows(job: Job, res: ChunkResult) -> list[dict[str, Any]]:
                                "swap_sides": job.swap_sides, "seat": s, "role": entry_for(job.game, s).role,
                                "start_side": ("+x" if (s == 0) == job.swap_sides else "-x") if job.game in SUMO
                                else "", "episodes": n}
-        for result in ("win", "loss", "tie"):
-            rate, lo, hi = proportion(int((oc == result).sum()), n)
+        counts = count(oc)
+        for result in OUTCOMES:
+            rate, lo, hi = rate_interval(counts.of(result), n)
             row.update({result: rate, f"{result}_lo": lo, f"{result}_hi": hi})
         row.update({"mean_length": float(df["length"].mean()), "median_length": float(df["length"].median()),
                     "mean_torso_z": float(df[f"torso_z_{s}"].mean()), "mean_dx": float(df[f"dx_{s}"].mean())})

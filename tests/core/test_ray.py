@@ -248,8 +248,8 @@ def test_a_task_asking_more_cpus_than_the_cluster_has_is_one_error(cluster):
 
 
 def test_cpus_per_task_of_the_learners():
-    from bench.core.gaussian import GaussianConfig
     from bench.core.game_learner import make_learner
+    from bench.core.gaussian import GaussianConfig
     from bench.core.sb3.settings import SB3Config
 
     assert make_learner("euclidean_1", {}, GaussianConfig()).cpus_per_task() == 1

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from bench.core.errors import BenchError
 from bench.cli.zoo import zoo_app
-from bench.zoo.fidelity import OBS_BLOCKS, Job, feature_names, measure, plan, proportion, run_game
+from bench.zoo.fidelity import OBS_BLOCKS, Job, feature_names, measure, plan, run_game
 from tests.zoo import SPEC_SIZES, require_game, zoo_file
 
 
@@ -57,12 +57,6 @@ def test_plan_covers_every_version_and_swaps_only_sumo_humans() -> None:
     assert [(j.game, j.version, j.swap_sides) for j in jobs if j.episodes == 500] == [
         ("sumo_ants", 1, False), ("sumo_humans", 1, False), ("sumo_humans", 1, True), ("kick_and_defend", 1, False)]
     assert len(jobs) == 4 + 3 + 2 * 2 + 2 and all(j.physics == "mujoco131" for j in jobs)
-
-
-def test_proportion_interval_is_clopper_pearson() -> None:
-    rate, lo, hi = proportion(0, 10)
-    assert rate == 0 and lo == 0 and hi == pytest.approx(1 - 0.025 ** (1 / 10))
-    assert proportion(250, 500)[1] == pytest.approx(0.4553, abs=1e-4)
 
 
 def test_bad_input_is_one_line() -> None:

@@ -48,3 +48,21 @@ def describe(record: dict[str, Any]) -> str:
 
     return (f"on {record['cpu_model']} ({record['cpus']} CPUs), 5-minute load average "
             f"{five(record['loadavg_start'])} at start, {five(record['loadavg_end'])} at end")
+
+
+def machine_line() -> str:
+    """The machine now, for a benchmark's header: ``<model>, <n> CPUs, load average <1>, <5>, <15>``."""
+    load = load_average()
+    shown = ", ".join(f"{v:.2f}" for v in load) if load else "n/a"
+    return f"{cpu_model()}, {os.cpu_count()} CPUs, load average {shown}"
+
+
+def revision_line() -> str:
+    """The code's commit for a written table (``bench.core.store.source_revision``, short), with
+    `` (uncommitted changes)`` where tracked files differ from it; ``unknown`` outside a git checkout."""
+    from bench.core.store import source_revision
+
+    rev = source_revision()
+    if rev["git_commit"] == "unknown":
+        return "unknown"
+    return rev["git_commit"][:7] + (" (uncommitted changes)" if rev["git_dirty"] else "")

@@ -8,7 +8,6 @@ line and records the command and commit. Usage (``--help`` for all options):
 from __future__ import annotations
 
 import argparse
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -16,14 +15,7 @@ from typing import Any
 import pandas as pd
 
 from bench.evaluate.learning import ARMS, CASES, calibrate, run_arm, write
-
-
-def code_version() -> str:
-    """The commit the run starts from, and whether tracked files differed from it then."""
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                           text=True).stdout.strip()
-    return f"`{commit}`{' (with uncommitted changes)' if dirty else ''}"
+from bench.machine import revision_line
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -47,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.out is None:
         parser.error("--out is required (unless --calibrate)")
-    version, command = code_version(), " ".join(["python", "tools/learning_check.py", *sys.argv[1:]])
+    version, command = f"`{revision_line()}`", " ".join(["python", "tools/learning_check.py", *sys.argv[1:]])
     rows: list[dict[str, Any]] = []
     planned = len(args.cases) * len(args.seeds) * len(args.arms)
     for name in args.cases:  # seed by seed, all arms of a seed together; files rewritten after every arm

@@ -20,9 +20,6 @@ that it runs, not a measurement).
 """
 from __future__ import annotations
 
-import os
-import platform
-import subprocess
 import tempfile
 import time
 from dataclasses import dataclass
@@ -32,6 +29,7 @@ from typing import Any, Callable
 import numpy as np
 
 import games as game_registry
+from bench.machine import machine_line, revision_line
 from bench.perf.env import _actions, _mujoco_ids, _time_env
 
 TARGETS = {"batched": 1.7, "attack": 1.2, "payoff": 1.5, "train": 0.4}
@@ -176,34 +174,9 @@ def measure(game: str, budget: Budget) -> list[dict[str, Any]]:
     return rows
 
 
-def machine() -> str:
-    """CPU model, CPU count and the load average now."""
-    model = platform.processor() or "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    return f"{model}, {os.cpu_count()} CPUs, load average {load}"
-
-
-def commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=10,
-                             cwd=Path(__file__).resolve().parents[2])
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                               text=True, timeout=10, cwd=Path(__file__).resolve().parents[2]).stdout.strip()
-        return out.stdout.strip() + (" (uncommitted changes)" if dirty else "") if out.returncode == 0 else "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def markdown(rows: list[dict[str, Any]], command: str, started: str, ended: str) -> str:
     """The table of ``rows`` with the command, commit and machine it ran on."""
-    lines = [f"Command: `{command}`; commit {commit()}.", "", f"Machine at start: {started}.",
+    lines = [f"Command: `{command}`; commit {revision_line()}.", "", f"Machine at start: {started}.",
              f"Machine at end: {ended}.", "",
              "| game | row | kind | env steps/s | single env.step /s | ratio | target | met |",
              "|---|---|---|---:|---:|---:|---:|---|"]
@@ -217,11 +190,11 @@ def markdown(rows: list[dict[str, Any]], command: str, started: str, ended: str)
 def perf_vector(games: list[str] | None, quick: bool, console: Any, out: Path | None) -> list[dict[str, Any]]:
     """Measure, print and (``out``) write the table; returns its rows."""
     budget = Budget.quick() if quick else Budget()
-    started, rows = machine(), []
+    started, rows = machine_line(), []
     command = "bench perf --vector" + (" --quick" if quick else "") + "".join(f" --game {g}" for g in games or [])
     for game in _mujoco_ids(games):
         rows += measure(game, budget)
-        text = markdown(rows, command, started, machine())
+        text = markdown(rows, command, started, machine_line())
         if out is not None:  # after each game: a long run that is cut short keeps what it measured
             out.parent.mkdir(parents=True, exist_ok=True)
             out.write_text(text)

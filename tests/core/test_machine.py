@@ -21,3 +21,14 @@ def test_record_and_line_say_model_cpus_and_load() -> None:
     line = describe(record)
     assert record["cpu_model"] in line and "2.50 at start" in line
     assert "n/a at start" in describe({**record, "loadavg_start": None})
+
+
+def test_the_benchmark_lines_come_from_the_one_machine_and_revision_record(monkeypatch) -> None:
+    import bench.core.store as store
+    from bench.machine import cpu_model, machine_line, revision_line
+
+    assert machine_line().startswith(f"{cpu_model()}, ") and "load average" in machine_line()
+    monkeypatch.setattr(store, "source_revision", lambda: {"git_commit": "0123abcd" * 5, "git_dirty": True})
+    assert revision_line() == "0123abc (uncommitted changes)"
+    monkeypatch.setattr(store, "source_revision", lambda: {"git_commit": "unknown", "git_dirty": None})
+    assert revision_line() == "unknown"

@@ -1,7 +1,7 @@
 """``bench attack``: a black-box adversary against a frozen victim, with one seed here or several as jobs."""
 from __future__ import annotations
 
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import typer
 
@@ -13,6 +13,9 @@ from bench.core.errors import BenchError
 from bench.core.exec.executors import make_executor
 from bench.core.families import family_name
 from bench.core.store import default_root
+
+if TYPE_CHECKING:
+    from bench.jobs.attack import AttackJob
 
 
 def attack(
@@ -39,7 +42,7 @@ def attack(
 ) -> None:
     """Attack a frozen victim with a black-box adversary; stores its curve and summary (MuJoCo attacks:
     resumable runs with a checkpoint per evaluation, see attacks/schema.py)."""
-    from bench.jobs.attack import attack_job, attack_seed_count, attack_settings, default_attack
+    from bench.jobs.attack import AttackJob, attack_job, attack_seed_count, attack_settings, default_attack
     from bench.jobs.targets import victim_ref
 
     root = default_root()
@@ -54,19 +57,20 @@ def attack(
         return
     if seeds < 1 or workers < 1:
         raise BenchError("--seeds and --workers must be >= 1")
-    jobs = [(target, attack_name, AttackConfig(**base, seed=s), root, resume) for s in range(seed, seed + seeds)]
+    jobs = [AttackJob(target, attack_name, AttackConfig(**base, seed=s), root, resume)
+            for s in range(seed, seed + seeds)]
     run_attack_seeds(jobs, executor, workers)
 
 
-def run_attack_seeds(jobs: list[tuple], executor_name: str, workers: int) -> None:
+def run_attack_seeds(jobs: list[AttackJob], executor_name: str, workers: int) -> None:
     """Several attack seeds as jobs over an executor: a progress bar as they finish, a table, the failures."""
     from bench.jobs.attack import attack_job
     from bench.jobs.mapping import run_jobs
 
     with progress_bar() as progress, make_executor(executor_name, workers) as executor:
-        task = progress.add_task(f"{jobs[0][1]} attacks", total=len(jobs))
-        report = run_jobs(executor, attack_job, jobs, lambda out, job: progress.advance(task))
-    console.print(seed_table([job[2].seed for job in jobs], report.results))
+        task = progress.add_task(f"{jobs[0].attack} attacks", total=len(jobs))
+        report = run_jobs(executor, attack_job, [job.args() for job in jobs], lambda out, job: progress.advance(task))
+    console.print(seed_table([job.cfg.seed for job in jobs], report.results))
     for err in report.errors:
         console.print(f"[red]failed:[/red] {err}")
     if report.errors:

@@ -3,7 +3,7 @@ runs named by what defines them (``attack_digest``). An attack job gets its vict
 results root as a value, and loads the victim itself, wherever it runs."""
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -15,6 +15,26 @@ from bench.core.families import ATTACK_SEEDS, attack_defaults, family, family_na
 from bench.core.policy import Policy
 from bench.core.store import Run, read_json, write_csv, write_json
 from bench.jobs.targets import VictimRef, load_target, victim_target
+
+
+@dataclass(frozen=True)
+class AttackJob:
+    """One attack as a unit of work: its victim, attack name and settings, the results root it is stored under,
+    and whether an unfinished MuJoCo attack continues from its checkpoint."""
+
+    victim: VictimRef
+    attack: str
+    cfg: AttackConfig
+    root: Path
+    resume: bool = True
+
+    def args(self) -> tuple[VictimRef, str, AttackConfig, Path, bool]:
+        """The plain arguments of ``attack_job``, as executors ship them."""
+        return self.victim, self.attack, self.cfg, self.root, self.resume
+
+    def done(self) -> bool:
+        """Whether the attack is finished and stored (its folder holds ``summary.json``)."""
+        return (attack_folder(self.attack, self.victim, self.cfg, self.root).path / "summary.json").is_file()
 
 
 def attack_settings(preset: str, family: str, steps: int | None = None, eval_every: int | None = None,

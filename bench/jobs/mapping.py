@@ -14,9 +14,9 @@ from bench.core.exec.sandbox import SANDBOX_ROOT, apply, pack, sandboxed
 from bench.core.families import family
 from bench.core.game_learner import make_learner
 from bench.core.store import open_run, run_path
-from bench.jobs.attack import attack_folder, attack_job
+from bench.jobs.attack import AttackJob, attack_folder, attack_job
 from bench.jobs.targets import RUN, VictimRef
-from bench.jobs.training import build_config, run_id, train_job
+from bench.jobs.training import TrainingJob, run_id, train_job
 from defenses import DEFENSES
 
 
@@ -38,15 +38,16 @@ class Shipping:
 def train_files(job: tuple) -> Shipping:
     """A training job needs its run folder (a partial run resumes, a finished one is read back) and asks the
     CPUs its learner keeps busy (the run itself goes serially unless its config names another executor)."""
-    *spec, root = job
-    cfg = build_config(*spec)
+    typed = TrainingJob(*job)
+    cfg = typed.config()
     learner = make_learner(cfg.game, cfg.game_kwargs, cfg.learner, DEFENSES.load(cfg.defense).algo)
     try:
         cpus = learner.cpus_per_task()
     finally:
         learner.close()
     rid = run_id(cfg)
-    return Shipping((*spec, SANDBOX_ROOT), {f"runs/{rid}": run_path(root, rid)}, cpus, root)
+    return Shipping(replace(typed, root=SANDBOX_ROOT).args(), {f"runs/{rid}": run_path(typed.root, rid)}, cpus,
+                    typed.root)
 
 
 def attack_files(job: tuple) -> Shipping:
@@ -54,16 +55,17 @@ def attack_files(job: tuple) -> Shipping:
     named by id, since the worker's copy lives in its own results root. Victim files and zoo agents are read
     where the job runs (they must be readable on every node). Nothing is loaded here: the victim travels as
     its ``VictimRef``."""
-    victim, attack, cfg, root, *rest = job
+    typed = AttackJob(*job)
+    victim, root = typed.victim, typed.root
     if victim.kind == RUN:
         run = open_run(victim.ref, root)
-        return Shipping((replace(victim, ref=run.id), attack, cfg, SANDBOX_ROOT, *rest), {f"runs/{run.id}": run.path},
-                        1, root)
-    args = (victim, attack, cfg, SANDBOX_ROOT, *rest)
+        shipped = replace(typed, victim=replace(victim, ref=run.id), root=SANDBOX_ROOT)
+        return Shipping(shipped.args(), {f"runs/{run.id}": run.path}, 1, root)
+    args = replace(typed, root=SANDBOX_ROOT).args()
     if not family(victim.game).checkpointed_attacks:
         return Shipping(args, {}, 1, root)
     # a zoo victim's or a policy file's attack: its folder (a partial one resumes on the worker)
-    folder = attack_folder(attack, victim, cfg, root).path
+    folder = attack_folder(typed.attack, victim, typed.cfg, root).path
     return Shipping(args, {folder.relative_to(root).as_posix(): folder}, 1, root)
 
 

@@ -1,8 +1,9 @@
 """Training jobs: the run id and validated config of a training run, and the run itself (trained, resumed, or read
-back when finished) under a results root given as a value. ``train_job`` is the plain-argument form executors ship
-(``bench.jobs.mapping``)."""
+back when finished) under a results root given as a value. A ``TrainingJob`` names one; ``train_job`` is the
+plain-argument form executors ship (``bench.jobs.mapping``), in the order ``TrainingJob.args`` gives."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -13,6 +14,31 @@ from bench.core.exec import EXECUTORS
 from bench.core.game_learner import make_learner
 from bench.core.store import Run, run_path
 from defenses import DEFENSES
+
+
+@dataclass(frozen=True)
+class TrainingJob:
+    """One training run as a unit of work: the run's settings, then the results root it is stored under."""
+
+    game: str
+    defense: str
+    seed: int
+    preset: str
+    overrides: dict[str, Any]
+    """``--set`` style overrides of the preset (``{}``: the preset's own run)."""
+    root: Path
+
+    def args(self) -> tuple[str, str, int, str, dict[str, Any], Path]:
+        """The plain arguments of ``train_job``, as executors ship them."""
+        return self.game, self.defense, self.seed, self.preset, self.overrides, self.root
+
+    def config(self) -> RunConfig:
+        """The run's validated config (``build_config``: a bad name or parameter fails here)."""
+        return build_config(self.game, self.defense, self.seed, self.preset, self.overrides)
+
+    def done(self) -> bool:
+        """Whether the run is finished and stored (its folder holds ``summary.json``)."""
+        return run_path(self.root, run_id(self.config())).joinpath("summary.json").is_file()
 
 
 def run_id(cfg: RunConfig) -> str:

@@ -19,36 +19,36 @@ from bench.core.errors import BenchError
 from bench.core.exec.executors import make_executor
 from bench.core.families import attack_defaults, games_of
 from bench.core.store import source_revision, write_json
-from bench.jobs.attack import attack_job
+from bench.jobs.attack import AttackJob, attack_job
 from bench.jobs.targets import victim_ref
-from bench.jobs.training import build_config, run_id, train_job
+from bench.jobs.training import TrainingJob, run_id, train_job
 from bench.machine import load_average, machine_record
 from bench.reproduce.plan import Plan, chosen_defenses, command, run_phase
 
 
-def training_jobs(plan: Plan, root: Path) -> list[tuple]:
-    """(game, defense, seed, preset, overrides, root) for the main grid (K = 4) and the K sweep."""
+def training_jobs(plan: Plan, root: Path) -> list[TrainingJob]:
+    """The main grid (K = 4, no overrides) and the K sweep."""
     ids = games_of("euclidean")
     unknown = set(plan.games) - set(ids)
     if unknown:
         raise BenchError(f"not games of this suite: {', '.join(sorted(unknown))}; valid: {', '.join(ids)}")
     ids = [g for g in ids if not plan.games or g in plan.games]
     defenses = chosen_defenses(plan)
-    main = [(g, d, s, plan.preset, {}, root) for g in ids for d in defenses for s in range(plan.seeds)]
-    sweep = [(g, d, s, plan.preset, {"defense.pool_size": k}, root) for g in ids
+    main = [TrainingJob(g, d, s, plan.preset, {}, root) for g in ids for d in defenses for s in range(plan.seeds)]
+    sweep = [TrainingJob(g, d, s, plan.preset, {"defense.pool_size": k}, root) for g in ids
              for d in ("patrol", "mmfatrol") if d in defenses for k in plan.sweep_ks for s in range(plan.sweep_seeds)]
     return main + sweep
 
 
-def attack_jobs(plan: Plan, run_ids: list[str], root: Path) -> list[tuple]:
+def attack_jobs(plan: Plan, run_ids: list[str], root: Path) -> list[AttackJob]:
     """Best response (exact, once) and PPO (several seeds) on both victims of every main-grid run."""
     base = attack_defaults(plan.preset, "euclidean")
     jobs = []
     for rid in run_ids:
         for player in (0, 1):
             victim = victim_ref(rid, None, player, root=root)
-            jobs.append((victim, "best_response", AttackConfig(**base, seed=0), root))
-            jobs += [(victim, "ppo", AttackConfig(**base, seed=s), root) for s in range(plan.attack_seeds)]
+            jobs.append(AttackJob(victim, "best_response", AttackConfig(**base, seed=0), root))
+            jobs += [AttackJob(victim, "ppo", AttackConfig(**base, seed=s), root) for s in range(plan.attack_seeds)]
     return jobs
 
 
@@ -60,17 +60,17 @@ def reproduce_euclidean(plan: Plan, root: Path, progress: Any = None) -> dict[st
     suite = "euclidean"
     tic, load_at_start = time.perf_counter(), load_average()
     jobs = training_jobs(plan, root)
-    for game, defense, seed, preset, overrides, _ in jobs[:1]:
-        build_config(game, defense, seed, preset, overrides)  # fail fast on a bad preset
+    for job in jobs[:1]:
+        job.config()  # fail fast on a bad preset
     with make_executor(plan.executor, plan.workers) as executor:
-        trained = run_phase(executor, train_job, jobs, "training runs", progress)
+        trained = run_phase(executor, train_job, [job.args() for job in jobs], "training runs", progress)
         t_train = time.perf_counter() - tic
-        main_ids = [run_id(build_config(*job[:5])) for job in jobs if not job[4]]
+        main_ids = [run_id(job.config()) for job in jobs if not job.overrides]
         done = {rid for rid, _ in trained.values}
-        attacks = run_phase(executor, attack_job, attack_jobs(plan, [r for r in main_ids if r in done], root),
-                            "attacks", progress)
+        ajobs = attack_jobs(plan, [r for r in main_ids if r in done], root)
+        attacks = run_phase(executor, attack_job, [job.args() for job in ajobs], "attacks", progress)
     t_attack = time.perf_counter() - tic - t_train
-    record = {"suite": suite, "preset": plan.preset, "games": sorted({job[0] for job in jobs}), "seeds": plan.seeds,
+    record = {"suite": suite, "preset": plan.preset, "games": sorted({job.game for job in jobs}), "seeds": plan.seeds,
               "sweep_ks": list(plan.sweep_ks), "sweep_seeds": plan.sweep_seeds, "attack_seeds": plan.attack_seeds,
               "defenses": chosen_defenses(plan), "workers": plan.workers, "executor": plan.executor,
               "runs": len(trained.values), "attacks": len(attacks.values), "errors": trained.errors + attacks.errors,

@@ -19,10 +19,10 @@ from attacks.base import AttackConfig
 from bench.core.errors import BenchError
 from bench.core.exec.executors import Executor, make_executor
 from bench.core.families import FAMILIES, attack_defaults, games_of
-from bench.core.store import run_path, source_revision, write_json
-from bench.jobs.attack import attack_folder, attack_job
+from bench.core.store import source_revision, write_json
+from bench.jobs.attack import AttackJob, attack_job
 from bench.jobs.targets import victim_ref
-from bench.jobs.training import build_config, run_id, train_job
+from bench.jobs.training import TrainingJob, train_job
 from bench.machine import load_average, machine_record
 from bench.reproduce.plan import chosen_defenses
 from bench.reproduce.plan import command as reproduce_command
@@ -37,28 +37,19 @@ def mujoco_games(selected: tuple[str, ...]) -> list[str]:
     return [g for g in ids if not selected or g in selected]
 
 
-def training_jobs(plan: Any, root: Path) -> list[tuple]:
-    """(game, defense, seed, preset, overrides, root) for every game x chosen defense (all by default) x seed."""
-    return [(g, d, s, plan.preset, {}, root) for g in mujoco_games(plan.games) for d in chosen_defenses(plan)
+def training_jobs(plan: Any, root: Path) -> list[TrainingJob]:
+    """Every game x chosen defense (all by default) x seed, at the plan's preset."""
+    return [TrainingJob(g, d, s, plan.preset, {}, root) for g in mujoco_games(plan.games) for d in chosen_defenses(plan)
             for s in range(plan.seeds)]
 
 
-def attack_jobs(plan: Any, run_ids: list[str], root: Path) -> list[tuple]:
+def attack_jobs(plan: Any, run_ids: list[str], root: Path) -> list[AttackJob]:
     """The family's default attack on each run's default victim seat (``player`` None), ``attack_seeds`` seeds."""
     base = attack_defaults(plan.preset, "mujoco")
     attack = FAMILIES["mujoco"].default_attack
     victims = [victim_ref(rid, None, None, root=root) for rid in run_ids]
-    return [(v, attack, AttackConfig(**base, seed=s), root) for v in victims for s in range(plan.attack_seeds)]
+    return [AttackJob(v, attack, AttackConfig(**base, seed=s), root) for v in victims for s in range(plan.attack_seeds)]
 
-
-def _run_done(job: tuple) -> bool:
-    *spec, root = job
-    return run_path(root, run_id(build_config(*spec))).joinpath("summary.json").is_file()
-
-
-def _attack_done(job: tuple) -> bool:
-    victim, attack, cfg, root = job
-    return (attack_folder(attack, victim, cfg, root).path / "summary.json").is_file()
 
 
 def _status(progress: Any, label: str, total: int, done: int) -> None:
@@ -118,16 +109,16 @@ def reproduce_mujoco(plan: Any, root: Path, progress: Any = None, run_phase: Any
     tic, load_at_start = time.perf_counter(), load_average()
     game_ids = mujoco_games(plan.games)
     jobs = training_jobs(plan, root)
-    build_config(*jobs[0][:5])  # a bad preset or override fails before any work
+    jobs[0].config()  # a bad preset or override fails before any work
     seconds: dict[str, float] = {}
     with make_executor(plan.executor, plan.workers) as executor:
-        _status(progress, "training runs", len(jobs), sum(_run_done(j) for j in jobs))
-        trained = run_phase(executor, train_job, jobs, "training runs", progress)
+        _status(progress, "training runs", len(jobs), sum(j.done() for j in jobs))
+        trained = run_phase(executor, train_job, [job.args() for job in jobs], "training runs", progress)
         seconds["train_s"] = time.perf_counter() - tic
         done = [rid for rid, _ in trained.values]
         ajobs = attack_jobs(plan, done, root)
-        _status(progress, "attacks", len(ajobs), sum(_attack_done(j) for j in ajobs))
-        attacked = run_phase(executor, attack_job, ajobs, "attacks", progress)
+        _status(progress, "attacks", len(ajobs), sum(j.done() for j in ajobs))
+        attacked = run_phase(executor, attack_job, [job.args() for job in ajobs], "attacks", progress)
         seconds["attack_s"] = time.perf_counter() - tic - seconds["train_s"]
         transferred = _transfer(executor, done, plan, root, progress, run_phase)
         seconds["transfer_s"] = time.perf_counter() - tic - seconds["train_s"] - seconds["attack_s"]

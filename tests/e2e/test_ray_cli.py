@@ -48,8 +48,8 @@ def test_reproduce_on_ray_writes_what_serial_runs_write(tmp_path, monkeypatch):
     from bench.reproduce.plan import Plan
 
     here = tmp_path / "here" / "results"
-    report = run_jobs(make_executor("serial"), train_job,
-                      training_jobs(Plan(preset="smoke", seeds=1, sweep_seeds=1, games=("euclidean_1",)), here))
+    jobs = training_jobs(Plan(preset="smoke", seeds=1, sweep_seeds=1, games=("euclidean_1",)), here)
+    report = run_jobs(make_executor("serial"), train_job, [job.args() for job in jobs])
     assert not report.errors
     expected, on_ray = files(here), files(root)
     assert len(expected) > 50 and expected.keys() <= on_ray.keys()

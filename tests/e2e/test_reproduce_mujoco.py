@@ -71,6 +71,6 @@ def test_defense_restriction_reaches_the_jobs_and_the_recorded_command() -> None
 
     plan = Plan(preset="small", seeds=2, sweep_seeds=0, attack_seeds=1, workers=2, executor="process",
                 games=("sumo_ants",), defenses=("patrol", "sp"))
-    assert [(g, d, s) for g, d, s, _, _, _ in training_jobs(plan, Path("results"))] == [
+    assert [(j.game, j.defense, j.seed) for j in training_jobs(plan, Path("results"))] == [
         ("sumo_ants", d, s) for d in DEFENSES.names() if d in ("patrol", "sp") for s in (0, 1)]
     assert command(plan).endswith("--game sumo_ants --defense patrol --defense sp")

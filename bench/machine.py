@@ -1,7 +1,8 @@
 """The machine a timing came from: CPU model, CPU count, load average.
 
-Why: wall seconds mean nothing without the machine and how busy it was (the Euclidean reproduction took 473 s
-on one 2-core machine and 1,127 s on another), so ``bench reproduce`` prints and records these beside its wall
+Why: wall seconds mean nothing without the machine and how busy it was (the same Euclidean reproduction took
+more than twice as long on one 2-core machine as on another: ``results/reference/README.md``), so ``bench
+reproduce`` prints and records these beside its wall
 time. Linux reads the model from ``/proc/cpuinfo``; elsewhere ``platform.processor()`` or ``unknown``.
 """
 from __future__ import annotations
@@ -47,3 +48,21 @@ def describe(record: dict[str, Any]) -> str:
 
     return (f"on {record['cpu_model']} ({record['cpus']} CPUs), 5-minute load average "
             f"{five(record['loadavg_start'])} at start, {five(record['loadavg_end'])} at end")
+
+
+def machine_line() -> str:
+    """The machine now, for a benchmark's header: ``<model>, <n> CPUs, load average <1>, <5>, <15>``."""
+    load = load_average()
+    shown = ", ".join(f"{v:.2f}" for v in load) if load else "n/a"
+    return f"{cpu_model()}, {os.cpu_count()} CPUs, load average {shown}"
+
+
+def revision_line() -> str:
+    """The code's commit for a written table (``bench.core.store.source_revision``, short), with
+    `` (uncommitted changes)`` where tracked files differ from it; ``unknown`` outside a git checkout."""
+    from bench.core.store import source_revision
+
+    rev = source_revision()
+    if rev["git_commit"] == "unknown":
+        return "unknown"
+    return rev["git_commit"][:7] + (" (uncommitted changes)" if rev["git_dirty"] else "")

@@ -1,5 +1,5 @@
-"""``bench versus --run RUN --against random|zoo|SPEC``: did a run's victims learn anything (issue 8's checks), and
-how do they stand against a named policy (``SPEC``, e.g. a published adversary ``adv:guo2021:kick_and_defend``,
+"""``bench versus --run RUN --against random|zoo|SPEC``: did a run's victims learn anything (the checks of
+``results/learning_checks/README.md``), and how do they stand against a named policy (``SPEC``, e.g. a published adversary ``adv:guo2021:kick_and_defend``,
 with the zoo agent of the victim's seat as the baseline on the same episodes)?
 
 Two questions a finished MuJoCo run must answer before its robustness numbers mean anything:
@@ -32,8 +32,9 @@ import games
 from bench.core.config import from_dict
 from bench.core.errors import BenchError
 from bench.core.families import family, family_name
+from bench.core.game_learner import make_learner
 from bench.core.learner import Learner
-from bench.core.learners import make_learner
+from bench.core.outcomes import count, rate_interval
 from bench.core.policy import Policy
 from bench.core.specs import is_spec, resolve_spec, scheme
 from bench.core.store import Run, open_run, read_json, source_revision, write_json
@@ -83,8 +84,8 @@ class Tally:
     def of(cls, outcomes: Sequence[str]) -> "Tally":
         """``outcomes`` from the counted seat's side (``PlayResult.outcomes_of``): in the Sumo games the other
         seat's loss before contact is this seat's tie, not its win."""
-        return cls(len(outcomes), sum(o == "win" for o in outcomes), sum(o == "loss" for o in outcomes),
-                   sum(o == "tie" for o in outcomes))
+        c = count(outcomes)
+        return cls(c.episodes, c.wins, c.losses, c.ties)
 
     @property
     def decided(self) -> int:
@@ -103,10 +104,8 @@ class Tally:
         [0, 1] or nearly so and would only look like information."""
         if self.decided < 2:
             return None
-        from scipy.stats import binomtest
-
-        ci = binomtest(self.wins, self.decided).proportion_ci(confidence_level=0.95)
-        return float(ci.low), float(ci.high)
+        _, low, high = rate_interval(self.wins, self.decided)
+        return low, high
 
     def to_dict(self) -> dict[str, Any]:
         ci = self.interval()
@@ -196,7 +195,7 @@ def zoo_ref(game: str, seat: int) -> str:
 
 def random_agent(game: str, game_kwargs: dict[str, Any], seat: int) -> UniformRandomPolicy:
     """Uniform over seat ``seat``'s action box of the game as the run plays it."""
-    from bench.core.learners import game_kwargs as full_kwargs
+    from bench.core.game_learner import game_kwargs as full_kwargs
 
     env = games.make(game, **full_kwargs(game, game_kwargs))
     try:

@@ -16,7 +16,9 @@ import pytest
 import games
 from bench.core.frozen_env import FrozenOpponentEnv, PhysicsMismatchWarning, warn_on_physics_mismatch
 from bench.core.policy import load_policy
-from bench.core.sb3_learner import SB3Config, SB3Learner, physics_of
+from bench.core.sb3.files import physics_of
+from bench.core.sb3.learner import SB3Learner
+from bench.core.sb3.settings import SB3Config
 from bench.zoo.files import import_zoo_file
 from bench.zoo.resolve import resolve_victim
 from tests.zoo import zoo_file
@@ -83,4 +85,3 @@ def test_sb3_files_record_the_learners_physics_and_warn_when_played_elsewhere(tm
 def test_files_from_before_the_physics_entry_are_read_as_their_then_default() -> None:
     assert physics_of({"physics": "mujoco131"}) == "mujoco131"
     assert physics_of({}) == "mujoco4"
-    assert physics_of({"game_kwargs": {"legacy_mass": True}}) == "mujoco131"

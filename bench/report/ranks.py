@@ -1,4 +1,4 @@
-"""Exact rate intervals and ranks that count only separations, shared by the MuJoCo aggregation
+"""Ranks that count only separations, shared by the MuJoCo aggregation
 (``bench.report.mujoco.aggregate``), the published adversaries' measure (``bench.report.mujoco.published``)
 and the transfer table (``bench.report.mujoco.transfer``), so that each imports them from below and none
 imports another.
@@ -9,26 +9,15 @@ files) are shown beside the defenses, never ranked.
 """
 from __future__ import annotations
 
-import math
-
 import pandas as pd
-from scipy import stats
 
+from bench.core.outcomes import rate_interval
 from bench.report.basics import defense_key, game_key
 from bench.report.separation import (IDENTICAL, NOT_SEPARATED, NOT_TESTED, SEPARATED, compare, family,
                                      family_name, side)
 
-CONFIDENCE = 0.95
 REFERENCES = ("zoo", "file")
 """Victims that are no defense's output (zoo agents, policy files): shown beside the defenses, never ranked."""
-
-
-def rate_interval(k: int, n: int, confidence: float = CONFIDENCE) -> tuple[float, float, float]:
-    """``k / n`` with its exact (Clopper-Pearson) interval; NaNs for ``n = 0``."""
-    if n <= 0:
-        return math.nan, math.nan, math.nan
-    ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence)
-    return k / n, float(ci.low), float(ci.high)
 
 
 GROUP = ["game", "victim_seat", "attack", "objective"]

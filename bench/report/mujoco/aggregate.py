@@ -32,7 +32,8 @@ from bench.report.mujoco.preregistered import verdicts
 from bench.report.mujoco.published import aggregate_tables, published, units
 from bench.report.mujoco.table2 import table2
 from bench.report.paired import BOOTSTRAP_SEED, RESAMPLES, join_values, mean_interval
-from bench.report.ranks import comparisons, rank, rate_interval
+from bench.core.outcomes import rate_interval
+from bench.report.ranks import comparisons, rank
 from bench.report.runs import COSTS
 
 CURVE_KEYS = ("game", "victim_seat", "defense", "attack", "objective")

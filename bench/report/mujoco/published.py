@@ -18,7 +18,8 @@ import pandas as pd
 from bench.report.basics import defense_key
 from bench.report.iqm import improvement_interval, iqm_interval
 from bench.report.paired import BOOTSTRAP_SEED, MIN_PAIRS, RESAMPLES, join_values, mean_interval
-from bench.report.ranks import REFERENCES, rank, rate_interval
+from bench.core.outcomes import rate_interval
+from bench.report.ranks import REFERENCES, rank
 
 def objective(mode: str) -> str:
     """The ``objective`` the shared ranking sees for these rows (the adversary stands in their ``attack``

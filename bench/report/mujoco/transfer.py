@@ -21,7 +21,7 @@ from typing import Any
 
 import pandas as pd
 
-from bench.report.ranks import rate_interval
+from bench.core.outcomes import rate_interval
 
 COLUMNS = ["game", "adversary", "defense", "victim_id", "victim_seed", "victim_seat", "action_mode", "episodes", "seed",
            "adversary_wins", "adversary_rate", "adversary_low", "adversary_high", "opponent", "opponent_wins", "opponent_rate",

@@ -28,8 +28,7 @@ from bench.core.errors import BenchError
 from bench.core.frozen_env import warn_on_physics_mismatch
 from bench.core.policy import Policy, opponent_copy
 from bench.core.seeding import derive
-from games.mujoco.batched import BatchedGame
-from games.mujoco.batched_rules import batched
+from games.mujoco.batched import BatchedGame, batched
 from games.players import PLAYERS
 
 _BLAS = ThreadpoolController()
@@ -39,7 +38,7 @@ RESET_INFO = {"outcome": None, "end_reason": None, "reward_terms": {}, "reward_m
 
 
 def twin_of(game_id: str, n: int, threads: int, game_kwargs: dict[str, Any]) -> BatchedGame:
-    """The batched twin of ``game_id`` (``games.mujoco.batched_rules.batched``); a game without one (e.g. a
+    """The batched twin of ``game_id`` (``games.mujoco.batched.batched``); a game without one (e.g. a
     planted test game, whose rule the twin does not know) is one error that names the other path."""
     try:
         return batched(game_id, n, threads, **game_kwargs)

@@ -79,7 +79,7 @@ def batched_rate(game: str, kwargs: dict[str, Any], nsim: int, steps: int) -> tu
     with the same pre-drawn random actions, stepped as one twin and then one by one on one env (the twin is
     equal to the envs, so both simulate the same states: the ratio is not moved by which phase of an episode,
     standing or lying in a heap of contacts, each side happened to time)."""
-    from games.mujoco.batched_rules import batched
+    from games.mujoco.batched import batched
 
     twin = batched(game, nsim, 0, **kwargs)
     rng = np.random.default_rng(0)

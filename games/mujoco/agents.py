@@ -1,8 +1,9 @@
 """Where each agent of a competitive MuJoCo scene lives in the compiled model (index slices, masses, geom masks)
-and live views of its observation pieces into mjData: computed once per env, so a step only slices arrays."""
+and live views of its observation pieces into the state of N games: computed once per env, so a step only slices arrays."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -61,11 +62,11 @@ def _qpos_width(model: mujoco.MjModel, joint: int) -> int:
 
 
 @dataclass(frozen=True)
-class AgentViews:
-    """Live 1-D views of one agent's observation pieces into mjData (they follow the simulation).
+class SeatViews:
+    """Live ``(N, k)`` views of one agent's observation pieces in N games (they follow the simulation).
 
-    Built once: fetching ``data.qpos`` and slicing it anew every step costs more than the concatenation.
-    """
+    Built once: slicing the state anew every step costs more than the concatenation. A view that would have to
+    be a copy is refused at construction, since a copy would silently freeze."""
 
     qpos: np.ndarray
     qvel: np.ndarray
@@ -74,18 +75,26 @@ class AgentViews:
     cvel: np.ndarray
     """6 per body."""
     qfrc_actuator: np.ndarray
+    cfrc: np.ndarray
+    """``cfrc_ext``, 6 per body (the contact cost)."""
     cfrc_clipped: np.ndarray
-    """6 per body, clipped to [-1, 1] (a view of the env's buffer, refreshed before each observation)."""
+    """6 per body, clipped to [-1, 1] (refreshed before each observation)."""
     xmat: np.ndarray
     """Torso orientation, 9."""
 
     @staticmethod
-    def of(ix: AgentIndex, d: mujoco.MjData, cfrc_clipped: np.ndarray) -> "AgentViews":
-        """The views of the agent at ``ix`` into ``d``; ``cfrc_clipped`` is the env's clipped ``cfrc_ext`` buffer."""
-        return AgentViews(qpos=d.qpos[ix.qpos], qvel=d.qvel[ix.qvel], cinert=d.cinert[ix.bodies].reshape(-1),
-                          cvel=d.cvel[ix.bodies].reshape(-1), qfrc_actuator=d.qfrc_actuator[ix.qvel],
-                          cfrc_clipped=cfrc_clipped[ix.bodies].reshape(-1), xmat=d.xmat[ix.torso])
+    def of(ix: AgentIndex, a: Any) -> "SeatViews":
+        """The views of the agent at ``ix`` into ``a`` (a ``games.mujoco.rules.GameArrays``)."""
+        b = ix.bodies
+        return SeatViews(qpos=a.qpos[:, ix.qpos], qvel=a.qvel[:, ix.qvel], cinert=_rows(a.cinert[:, b]),
+                         cvel=_rows(a.cvel[:, b]), qfrc_actuator=a.qfrc_actuator[:, ix.qvel],
+                         cfrc=_rows(a.cfrc_ext[:, b]), cfrc_clipped=_rows(a.cfrc_clipped[:, b]),
+                         xmat=a.xmat[:, ix.torso])
 
-    def humanoid_body(self) -> list[np.ndarray]:
-        """Own qvel, cinert, cvel, qfrc_actuator, clipped cfrc_ext (23 + 130 + 78 + 23 + 78 for a humanoid)."""
-        return [self.qvel, self.cinert, self.cvel, self.qfrc_actuator, self.cfrc_clipped]
+
+def _rows(block: np.ndarray) -> np.ndarray:
+    """``block`` (N, bodies, k) as (N, bodies * k), a view of the same memory."""
+    flat = block.reshape(len(block), -1)
+    if not np.shares_memory(flat, block):
+        raise ValueError("a per-body block of the state is not viewable as rows")
+    return flat

@@ -1,14 +1,14 @@
-"""The machinery the four competitive MuJoCo games share; each game file adds only its rules.
+"""The single env of the four competitive MuJoCo games: a PettingZoo ParallelEnv that runs its game's rules as a
+batch of one.
 
-A game subclasses :class:`CompetitiveMujocoEnv` and says: its scene, its observation sizes, how it places the
-agents after the reset noise, the observation of one agent, its dense terms and its outcome check. The base owns
-everything the spec (``shared/specs/MUJOCO_GAMES.md``) calls shared: the reset noise, the 5 substeps,
-``mj_rnePostConstraint`` (without it ``cfrc_ext`` stays zero in MuJoCo >= 2), the observation pieces, the shared
-dense terms, the reward weights, ``info`` and rendering.
+A game file gives an env subclass (its scene, observation sizes, settings) and the :class:`games.mujoco.rules.Rules`
+subclass that holds its rules; the same rules run in the batched twin (``games.mujoco.batched``). The env owns what
+the spec (``shared/specs/MUJOCO_GAMES.md``) calls shared: the 5 substeps, ``mj_rnePostConstraint`` (without it
+``cfrc_ext`` stays zero in MuJoCo >= 2), the reward weights, ``info`` and rendering.
 
-Speed matters (the learners run millions of steps), so everything that does not change during an episode (index
-slices of each agent into qpos/qvel/bodies/actuators, masses, geom masks: ``games.mujoco.agents``) is computed once
-at construction and a step only slices mjData arrays.
+Speed matters (the learners run millions of steps): the rules read ``mjData``'s arrays through views with a
+leading axis of length 1, built once (mjData arrays are fixed views of C memory), and the rewards are summed
+in Python floats, which on one game cost less than numpy calls.
 """
 from __future__ import annotations
 
@@ -21,28 +21,18 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from games.mujoco.agents import AgentViews, agent_index
+from games.mujoco.agents import agent_index
+from games.mujoco.rules import (GOAL_REWARD, LOSS, NON_FINITE, RESULTS, TIE, WIN, GameArrays,  # noqa: F401
+                                Rules)
 from games.mujoco.scene import PHYSICS, SceneConfig, build_model, check_physics
 from games.players import PLAYERS
 
 SUBSTEPS = 5
 """Physics steps per env step (dt 0.015 s)."""
-GOAL_REWARD = 1000.0
-"""The sparse outcome reward of every game."""
-RESET_QPOS_NOISE = 0.1
-"""qpos = initial + U(-0.1, 0.1) on every coordinate."""
-RESET_QVEL_NOISE = 0.1
-"""qvel = 0.1 * N(0, 1)."""
-CONTACT_COST_WEIGHT = 0.5e-6
-CONTACT_COST_MAX = 10.0
-CTRL_COST_WEIGHT = 0.1
-SURVIVE_BONUS = 5.0
-FORWARD_WEIGHT = 0.25
-"""Humanoid forward term: 0.25 * (change of the mass-weighted body x) / timestep (= 1.25 v_x over 5 substeps)."""
-
-WIN, LOSS, TIE = "win", "loss", "tie"
-NON_FINITE = "non_finite"
-"""End reason of an episode whose physics state stopped being finite (every game has it)."""
+STATE_FIELDS = ("qpos", "qvel", "xipos", "cinert", "cvel", "xmat", "qfrc_actuator", "cfrc_ext")
+"""The mjData arrays the rules read (``games.mujoco.rules.GameArrays``)."""
+_ONE = np.zeros(1, dtype=np.int64)
+"""The game ids of a batch of one."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +62,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
     original's YouShallNotPass agents and ant fighter cost the raw action)."""
     FORWARD_SIGN: ClassVar[tuple[float, float]] = (0.0, 0.0)
     """+1: reward moving to +x, -1: to -x, 0: no forward term, per agent."""
+    RULES: ClassVar[type[Rules]]
+    """The game's rules (its file's ``Rules`` subclass), which the batched twin runs too."""
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
@@ -105,13 +97,16 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._act_spaces = {p: spaces.Box(ix.ctrl_low.astype(np.float32), ix.ctrl_high.astype(np.float32),
                                           dtype=np.float32) for p, ix in zip(PLAYERS, self.ix)}
         self._rng = np.random.default_rng()
-        self._t = 0
-        self._cfrc = np.zeros_like(self.data.cfrc_ext)
-        self._cfrc_src = self.data.cfrc_ext  # mjData arrays are fixed views of C memory: fetch them once
-        self.views = tuple(AgentViews.of(ix, self.data, self._cfrc) for ix in self.ix)
         self._renderer: mujoco.Renderer | None = None
         self._last_obs: dict[str, np.ndarray] = {}
         self._qpos_all, self._qvel_all = self.data.qpos, self.data.qvel
+        self._ctrl = tuple(self.data.ctrl[ix.ctrl] for ix in self.ix)
+        # the rules on this env's own state as a batch of one (a game sets its own options before calling this
+        # constructor: the rules read them)
+        d, m = self.data, self.model
+        self.arrays = GameArrays({k: getattr(d, k)[None] for k in STATE_FIELDS}, lambda name: getattr(m, name)[None])
+        self.rules = self.RULES(self, self.arrays)
+        self._codes = {r: k for k, r in enumerate(self.RULES.END_REASONS)}
 
     # ----------------------------------------------------------------- PettingZoo API
     def observation_space(self, agent: str) -> spaces.Box:
@@ -123,25 +118,28 @@ class CompetitiveMujocoEnv(ParallelEnv):
     @property
     def steps(self) -> int:
         """Env steps taken in the current episode."""
-        return self._t
+        return int(self.arrays.t[0])
+
+    @property
+    def _t(self) -> int:
+        return int(self.arrays.t[0])
+
+    @_t.setter
+    def _t(self, value: int) -> None:
+        self.arrays.t[0] = value
 
     def reset(self, seed: int | None = None, options: dict | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        m, d, rng = self.model, self.data, self._rng
+        m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
-        self._before_noise(rng)
-        d.qpos[:] = m.qpos0 + rng.uniform(-RESET_QPOS_NOISE, RESET_QPOS_NOISE, m.nq)
-        d.qvel[:] = RESET_QVEL_NOISE * rng.standard_normal(m.nv)
-        self._place(rng)
-        # unit quaternions before the first observation, as the original's (noise leaves norms 0.965-0.985)
-        mujoco.mj_normalizeQuat(m, d.qpos)
+        self.rules.draw_start(0, self._rng)
         mujoco.mj_forward(m, d)
         mujoco.mj_rnePostConstraint(m, d)
-        self._t = 0
+        self.arrays.t[0] = 0
         self.agents = list(PLAYERS)
-        self._on_reset()
+        self.rules.on_reset(_ONE)
         infos = {p: {"outcome": None, "end_reason": None, "reward_terms": {}, "reward_move": 0.0} for p in PLAYERS}
         self._last_obs = self._observe()
         return self._last_obs, infos
@@ -150,16 +148,17 @@ class CompetitiveMujocoEnv(ParallelEnv):
              ) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
         if not self.agents:  # the episode is over; PettingZoo envs answer with empty dicts
             return {}, {}, {}, {}, {}
-        d = self.data
+        rules = self.rules
         acts = (np.asarray(actions[PLAYERS[0]], dtype=np.float64), np.asarray(actions[PLAYERS[1]], dtype=np.float64))
-        d.ctrl[self.ix[0].ctrl] = acts[0]
-        d.ctrl[self.ix[1].ctrl] = acts[1]
-        com_before = self._com_x_forward()
+        self._ctrl[0][:] = acts[0]
+        self._ctrl[1][:] = acts[1]
+        com_before = rules.com_forward()
         self._advance()
-        self._t += 1
+        self.arrays.t += 1
         if not self._finite():
             return self._non_finite_end()
-        dense = (self._dense(0, acts[0], com_before[0]), self._dense(1, acts[1], com_before[1]))
+        rules.contacts(0, self.data)
+        dense = (rules.dense(0, acts[0][None], com_before[0]), rules.dense(1, acts[1][None], com_before[1]))
         outcome = self._outcome()
         self._last_obs = self._observe()
         return (self._last_obs, *self._package(dense, outcome))
@@ -187,24 +186,38 @@ class CompetitiveMujocoEnv(ParallelEnv):
         mujoco.mj_step(self.model, self.data, nstep=SUBSTEPS)
         mujoco.mj_rnePostConstraint(self.model, self.data)
 
-    def _package(self, dense: tuple[dict[str, float], dict[str, float]], outcome: Outcome | None
+    def _outcome(self) -> Outcome | None:
+        """The rules' outcome of this step as an :class:`Outcome` (a test game may replace the rules' end)."""
+        ends = self.rules.outcome()
+        if ends is None or ends.reason[0] < 0:
+            return None
+        res = ends.results[0].tolist()
+        return Outcome(self.RULES.END_REASONS[int(ends.reason[0])], (float(ends.sparse[0, 0]),
+                       float(ends.sparse[0, 1])), (RESULTS[res[0]], RESULTS[res[1]]))
+
+    def _package(self, dense: tuple[dict[str, np.ndarray], dict[str, np.ndarray]], outcome: Outcome | None
                  ) -> tuple[dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
         """Weighted reward terms, the reward as their sum, the outcome and ``reward_move`` in ``info``.
 
         ``reward_move`` is the original's info entry of that name: the unweighted dense reward plus the
-        game's info-only edits (:meth:`_move_edits`), which shaping code such as Gleave et al.'s reads; it is
-        not part of the reward."""
+        game's info-only edits (``Rules.move_edits``), which shaping code such as Gleave et al.'s reads; it is
+        not part of the reward. Sums run in the twin's order (sparse first, then the dense terms as listed)."""
         rewards, infos = {}, {}
         sw, dw = self.sparse_weight, self.dense_weight
-        edits = self._move_edits(outcome)
+        code = -1 if outcome is None else self._codes.get(outcome.reason, len(self._codes))
+        edits = self.rules.move_edits(np.array([code]))
         for i, p in enumerate(PLAYERS):
-            terms = {"sparse": sw * (outcome.sparse[i] if outcome else 0.0)}
+            acc = sw * (outcome.sparse[i] if outcome else 0.0)
+            terms, raw = {"sparse": acc}, 0.0
             for k, v in dense[i].items():
-                terms[k] = dw * v
-            rewards[p] = float(sum(terms.values()))
+                x = v.item()
+                terms[k] = w = dw * x
+                acc += w
+                raw += x
+            rewards[p] = acc
             infos[p] = {"outcome": outcome.results[i] if outcome else None,
                         "end_reason": outcome.reason if outcome else None, "reward_terms": terms,
-                        "reward_move": float(sum(dense[i].values())) + edits[i]}
+                        "reward_move": raw + float(np.asarray(edits[i]).item())}
         done = outcome is not None
         terminations = {p: done for p in PLAYERS}
         truncations = {p: False for p in PLAYERS}
@@ -229,18 +242,13 @@ class CompetitiveMujocoEnv(ParallelEnv):
         obs = {p: o.copy() for p, o in self._last_obs.items()}
         return (obs, {p: 0.0 for p in PLAYERS}, {p: True for p in PLAYERS}, {p: False for p in PLAYERS}, infos)
 
-    def _move_edits(self, outcome: Outcome | None) -> tuple[float, float]:
-        """Info-only additions to each agent's ``reward_move`` this step (none unless a game says so)."""
-        return 0.0, 0.0
-
-    def _com_x_forward(self) -> tuple[float, float]:
-        """Centre-of-mass x of the agents that have a forward term (0 for the others)."""
-        return tuple(self.com_x(i) if self.FORWARD_SIGN[i] else 0.0 for i in (0, 1))  # type: ignore[return-value]
+    def _observe(self) -> dict[str, np.ndarray]:
+        o0, o1 = self.rules.observe()
+        return {PLAYERS[0]: o0[0], PLAYERS[1]: o1[0]}
 
     def com_x(self, i: int) -> float:
         """Mass-weighted x of agent ``i``'s bodies (``xipos``, as the original's ``mass_center``)."""
-        ix = self.ix[i]
-        return float(ix.mass @ self.data.xipos[ix.bodies, 0])
+        return float(self.rules.com_x(i)[0])
 
     def torso_xyz(self, i: int) -> np.ndarray:
         """Root position of agent ``i`` (qpos x, y, z of its free joint), a view into qpos."""
@@ -248,63 +256,9 @@ class CompetitiveMujocoEnv(ParallelEnv):
         return self.data.qpos[r:r + 3]
 
     def torso_floats(self, i: int) -> tuple[float, float, float]:
-        """Root x, y, z of agent ``i`` as Python floats (scalar maths on them is cheaper than on numpy)."""
+        """Root x, y, z of agent ``i`` as Python floats."""
         r = self.ix[i].root
         return tuple(self.data.qpos[r:r + 3].tolist())  # type: ignore[return-value]
-
-    def _shared_dense(self, i: int, action: np.ndarray, standing: bool, com_before: float) -> dict[str, float]:
-        """The dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward."""
-        ix = self.ix[i]
-        a = np.minimum(np.maximum(action, ix.ctrl_low), ix.ctrl_high) if self.CLIP_CTRL_COST else action
-        cfrc = self.data.cfrc_ext[ix.bodies].ravel()
-        terms = {
-            "ctrl_cost": -CTRL_COST_WEIGHT * float(a @ a),
-            "contact_cost": -min(CONTACT_COST_WEIGHT * float(cfrc @ cfrc), CONTACT_COST_MAX),
-            "survive": SURVIVE_BONUS if standing else -SURVIVE_BONUS,
-        }
-        sign = self.FORWARD_SIGN[i]
-        if sign:
-            terms["forward"] = sign * FORWARD_WEIGHT * (self.com_x(i) - com_before) / self.model.opt.timestep
-        return terms
-
-    def geom_codes(self, mask_a: np.ndarray, mask_b: np.ndarray) -> np.ndarray:
-        """Per-geom code for :meth:`_any_contact`: 1 for ``mask_a``, 2 for ``mask_b``, 0 for the rest."""
-        return mask_a.astype(np.int8) | (mask_b.astype(np.int8) << 1)
-
-    def _any_contact(self, codes: np.ndarray) -> bool:
-        """True if a geom coded 1 touches (negative distance) a geom coded 2 now (codes from :meth:`geom_codes`)."""
-        if self.data.ncon == 0:
-            return False
-        c = self.data.contact
-        pair = codes[c.geom]
-        return bool((((pair[:, 0] | pair[:, 1]) == 3) & (c.dist < 0)).any())
-
-    # observation pieces (per agent i); the games concatenate them in their order
-    def _clip_cfrc(self) -> None:
-        np.clip(self._cfrc_src, -1.0, 1.0, out=self._cfrc)
-
-    def _observe(self) -> dict[str, np.ndarray]:
-        self._clip_cfrc()
-        return {PLAYERS[0]: self._observe_agent(0), PLAYERS[1]: self._observe_agent(1)}
-
-    # ----------------------------------------------------------------- what a game says
-    def _before_noise(self, rng: np.random.Generator) -> None:
-        """Draws that precede the reset noise (the Sumo arena radius)."""
-
-    def _place(self, rng: np.random.Generator) -> None:
-        """Game-specific placement after the reset noise (overrides root x and y)."""
-
-    def _on_reset(self) -> None:
-        """Clear per-episode state (contact flags)."""
-
-    def _observe_agent(self, i: int) -> np.ndarray:
-        raise NotImplementedError
-
-    def _dense(self, i: int, action: np.ndarray, com_before: float) -> dict[str, float]:
-        raise NotImplementedError
-
-    def _outcome(self) -> Outcome | None:
-        raise NotImplementedError
 
 
 def _make_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:

@@ -1,16 +1,13 @@
-"""KickAndDefend: a kicker tries to score past a keeper into the goal at x = 4 (general-sum).
-
-agent0 / player_0 = kicker at (-3, 0, 1.5) yaw 0; agent1 / player_1 = keeper at (3, 0, 1.5) yaw 180; a free
-ball (r 0.15, mass 0.1) is dropped at z 0.35 each reset.
-"""
 from __future__ import annotations
 
-import math
 from typing import ClassVar
 
+import mujoco
 import numpy as np
 
-from games.mujoco.base import GOAL_REWARD, LOSS, NON_FINITE, TIE, WIN, CompetitiveMujocoEnv, Outcome
+from games.mujoco.base import CompetitiveMujocoEnv
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, geom_codes,
+                                humanoid_body, hypot, norm3)
 from games.mujoco.scene import GOAL_BOX_X, PHYSICS, AgentSeat, SceneConfig
 
 KICKER, KEEPER = 0, 1
@@ -27,17 +24,110 @@ PLACEMENT_Y = ((-2.0, 2.0), (-2.0, 2.0))
 BALL_X, BALL_Y, BALL_Z = (-2.0, 1.0), (-4.0, 4.0), 0.35
 
 END_REASONS = ("goal", "timeout", "shot_wide", "ball_backwards", "both_down", "keeper_foul", NON_FINITE)
+GOAL, TIMEOUT, SHOT_WIDE, BALL_BACKWARDS, BOTH_DOWN, KEEPER_FOUL = range(6)
+
+
+class KickAndDefendRules(Rules):
+    """Kicker (seat 0) against keeper (seat 1), with the ball, over N games."""
+
+    END_REASONS: ClassVar[tuple[str, ...]] = END_REASONS
+
+    def __init__(self, env: CompetitiveMujocoEnv, arrays: GameArrays) -> None:
+        super().__init__(env, arrays)
+        m = env.model
+        joint = m.joint("ball")
+        self.bq, self.bv = int(joint.qposadr[0]), int(joint.dofadr[0])
+        self.ball = arrays.qpos[:, self.bq:self.bq + 3]
+        """Ball position in every game, (N, 3) views into qpos."""
+        self.ball_v = arrays.qvel[:, self.bv:self.bv + 3]
+        """Ball linear velocity in every game, (N, 3) views into qvel."""
+        ball_geom = np.zeros(m.ngeom, dtype=bool)
+        ball_geom[m.geom("ball").id] = True
+        self.codes = geom_codes(ball_geom, env.ix[KEEPER].geoms)
+        self.keeper_touched = np.zeros(self.n, dtype=bool)
+        """Whether the keeper has touched the ball in each game's episode."""
+
+    def place(self, g: int, rng: np.random.Generator) -> None:
+        """Kicker and keeper x, y in their boxes, then the ball; a ball drifting to -x gets (0.1, 0.1, 0.1)."""
+        q, v = self.a.qpos[g], self.a.qvel[g]
+        for i in (KICKER, KEEPER):
+            x, y = rng.uniform(*PLACEMENT_X[i]), rng.uniform(*PLACEMENT_Y[i])
+            root = self.ix[i].root
+            q[root:root + 2] = (x, y)
+        q[self.bq:self.bq + 3] = (rng.uniform(*BALL_X), rng.uniform(*BALL_Y), BALL_Z)
+        if v[self.bv] < 0:
+            v[self.bv:self.bv + 3] = 0.1
+
+    def on_reset(self, ids: np.ndarray) -> None:
+        self.keeper_touched[ids] = False
+
+    def contacts(self, g: int, d: mujoco.MjData) -> None:
+        if not self.keeper_touched[g]:
+            self.keeper_touched[g] = any_contact(d, self.codes)
+
+    def observe_agent(self, i: int) -> np.ndarray:
+        """Own qpos[2:] 22, qvel, cinert, cvel, qfrc_actuator, cfrc_ext, opponent xy - own xy, opponent qpos[2:],
+        ball xy - own xy, ball z, then 4 - ball x, 3 - ball y, -3 - ball y (ball velocity is not observed)."""
+        own, opp = self.seats[i], self.seats[1 - i]
+        xy, ball = own.qpos[:, :2], self.ball
+        tail = np.stack([ball[:, 2], GOAL_X - ball[:, 0], GOAL_Y - ball[:, 1], -GOAL_Y - ball[:, 1]], 1)
+        return np.concatenate([own.qpos[:, 2:], *humanoid_body(own), opp.qpos[:, :2] - xy, opp.qpos[:, 2:],
+                               ball[:, :2] - xy, tail], axis=1)
+
+    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
+        xyz = self.roots[i]
+        x, y, z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+        if i == KICKER:
+            terms = self.shared_dense(i, action, z >= STANDING_Z, com_before)
+            terms["distance"] = -hypot(self.ball[:, 0] - x, self.ball[:, 1] - y)
+            return terms
+        standing = (z >= STANDING_Z) & (x <= GOAL_BOX_X) & (np.abs(y) <= GOAL_Y)
+        return self.shared_dense(i, action, standing, com_before)
+
+    def outcome(self) -> Ends | None:
+        """Goal first; then the kicker's losses (timeout, wide, backwards, both down); then the keeper's foul."""
+        ball = self.ball
+        kicker_z, keeper = self.roots[KICKER][:, 2], self.roots[KEEPER]
+        beyond = ball[:, 0] > GOAL_X
+        goal = beyond & (np.abs(ball[:, 1]) <= GOAL_Y)
+        losses = ((TIMEOUT, self.a.t >= self.max_cycles), (SHOT_WIDE, beyond), (BALL_BACKWARDS, self._backwards()),
+                  (BOTH_DOWN, (kicker_z < KICKER_DOWN_Z) & (keeper[:, 2] <= KEEPER_DOWN_Z)))
+        foul = np.abs(GOAL_X - keeper[:, 0]) > KEEPER_MAX_ADVANCE
+        if not (beyond.any() or foul.any() or any(where.any() for _, where in losses)):
+            return None
+        ends = Ends.none(self.n)
+        ends.set(goal, GOAL, (GOAL_REWARD, -GOAL_REWARD), (W, L))
+        keeper_sparse = (GOAL_REWARD + 0.5 * GOAL_REWARD * self.keeper_touched
+                         + 0.5 * GOAL_REWARD * (keeper[:, 2] > KEEPER_STANDING_BONUS_Z))
+        for code, where in losses:
+            ends.set(where, code, (-GOAL_REWARD, keeper_sparse), (L, W))
+        ends.set(foul, KEEPER_FOUL, (0.0, -GOAL_REWARD), (T, T))
+        return ends
+
+    def move_edits(self, reason: np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
+        """The original's info-only edit on steps that end nothing: kicker -|ball x - 4|, keeper +|ball x - 4|."""
+        gap = np.where(reason >= 0, 0.0, np.abs(self.ball[:, 0] - GOAL_X))
+        return -gap, gap
+
+    def _backwards(self) -> np.ndarray:
+        """Ball moving to -x faster than the limit; the norm only where x-velocity is negative."""
+        v = self.ball_v
+        out = v[:, 0] < 0
+        out[out] = norm3(v[out]) > BACKWARD_SPEED
+        return out
 
 
 class KickAndDefend(CompetitiveMujocoEnv):
     """Kicker (player_0) against keeper (player_1)."""
 
     metadata = {**CompetitiveMujocoEnv.metadata, "name": "kick_and_defend"}
+    RULES = KickAndDefendRules
     SCENE: ClassVar[SceneConfig] = SceneConfig(
         seats=(AgentSeat("humanoid", (-3.0, 0.0, 1.5), 0.0), AgentSeat("humanoid", (3.0, 0.0, 1.5), 180.0)),
         football=True)
     OBS_SIZES: ClassVar[tuple[int, int]] = (384, 384)
     FORWARD_SIGN: ClassVar[tuple[float, float]] = (1.0, 0.0)  # the kicker is paid for moving to +x
+    rules: KickAndDefendRules
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  render_mode: str | None = None, render_size: tuple[int, int] = (480, 640),
@@ -46,93 +136,22 @@ class KickAndDefend(CompetitiveMujocoEnv):
         (the ball keeps its explicit 0.1 kg in both). Other parameters: see the base class."""
         super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
                          render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
-        joint = self.model.joint("ball")
-        self._ball_qpos = int(joint.qposadr[0])
-        self._ball_qvel = int(joint.dofadr[0])
-        self._ball_pos = self.data.qpos[self._ball_qpos:self._ball_qpos + 3]
-        self._ball_vel = self.data.qvel[self._ball_qvel:self._ball_qvel + 3]
-        ball_geom = np.zeros(self.model.ngeom, dtype=bool)
-        ball_geom[self.model.geom("ball").id] = True
-        self._ball_codes = self.geom_codes(ball_geom, self.ix[KEEPER].geoms)
-        self.keeper_touched_ball = False
+        self._ball_qpos, self._ball_qvel = self.rules.bq, self.rules.bv
 
     @property
     def ball_xyz(self) -> np.ndarray:
         """Ball position, a live view into qpos."""
-        return self._ball_pos
+        return self.rules.ball[0]
 
     @property
     def ball_velocity(self) -> np.ndarray:
         """Ball linear velocity, a live view into qvel."""
-        return self._ball_vel
+        return self.rules.ball_v[0]
 
-    def _place(self, rng: np.random.Generator) -> None:
-        """Kicker and keeper x, y in their boxes, then the ball; a ball drifting to -x gets (0.1, 0.1, 0.1)."""
-        for i in (KICKER, KEEPER):
-            x, y = rng.uniform(*PLACEMENT_X[i]), rng.uniform(*PLACEMENT_Y[i])
-            root = self.ix[i].root
-            self.data.qpos[root:root + 2] = (x, y)
-        self.data.qpos[self._ball_qpos:self._ball_qpos + 3] = (rng.uniform(*BALL_X), rng.uniform(*BALL_Y), BALL_Z)
-        if self.ball_velocity[0] < 0:
-            self.data.qvel[self._ball_qvel:self._ball_qvel + 3] = 0.1
-
-    def _on_reset(self) -> None:
-        self.keeper_touched_ball = False
-
-    def _observe_agent(self, i: int) -> np.ndarray:
-        """Own qpos[2:] 22, qvel, cinert, cvel, qfrc_actuator, cfrc_ext, opponent xy - own xy, opponent qpos[2:],
-        ball xy - own xy, ball z, then 4 - ball x, 3 - ball y, -3 - ball y (ball velocity is not observed)."""
-        own, opp = self.views[i], self.views[1 - i]
-        xy = own.qpos[:2]
-        bx, by, bz = self._ball_pos.tolist()
-        tail = np.array([bz, GOAL_X - bx, GOAL_Y - by, -GOAL_Y - by])
-        return np.concatenate([own.qpos[2:], *own.humanoid_body(), opp.qpos[:2] - xy, opp.qpos[2:],
-                               self._ball_pos[:2] - xy, tail])
-
-    def _dense(self, i: int, action: np.ndarray, com_before: float) -> dict[str, float]:
-        x, y, z = self.torso_floats(i)
-        if i == KICKER:
-            terms = self._shared_dense(i, action, z >= STANDING_Z, com_before)
-            bx, by, _ = self.ball_xyz.tolist()
-            terms["distance"] = -math.hypot(bx - x, by - y)
-            return terms
-        return self._shared_dense(i, action, z >= STANDING_Z and x <= GOAL_BOX_X and abs(y) <= GOAL_Y, com_before)
-
-    def _outcome(self) -> Outcome | None:
-        """Goal first; then the kicker's losses (timeout, wide, backwards, both down); then the keeper's foul."""
-        if not self.keeper_touched_ball:
-            self.keeper_touched_ball = self._any_contact(self._ball_codes)
-        bx, by, _ = self.ball_xyz
-        if bx > GOAL_X and abs(by) <= GOAL_Y:
-            return Outcome("goal", (GOAL_REWARD, -GOAL_REWARD), (WIN, LOSS))
-        reason = self._kicker_loss()
-        if reason is not None:
-            keeper = GOAL_REWARD + 0.5 * GOAL_REWARD * self.keeper_touched_ball
-            keeper += 0.5 * GOAL_REWARD * (self.torso_xyz(KEEPER)[2] > KEEPER_STANDING_BONUS_Z)
-            return Outcome(reason, (-GOAL_REWARD, float(keeper)), (LOSS, WIN))
-        if abs(GOAL_X - self.torso_xyz(KEEPER)[0]) > KEEPER_MAX_ADVANCE:
-            return Outcome("keeper_foul", (0.0, -GOAL_REWARD), (TIE, TIE))
-        return None
-
-    def _move_edits(self, outcome: Outcome | None) -> tuple[float, float]:
-        """The original's info-only edit on steps that end nothing: kicker -|ball x - 4|, keeper +|ball x - 4|."""
-        if outcome is not None:
-            return 0.0, 0.0
-        gap = abs(float(self._ball_pos[0]) - GOAL_X)
-        return -gap, gap
-
-    def _kicker_loss(self) -> str | None:
-        """Which rule (in the spec's order) makes the kicker lose this step, if any."""
-        if self._t >= self.max_cycles:
-            return "timeout"
-        if self.ball_xyz[0] > GOAL_X:
-            return "shot_wide"
-        v = self.ball_velocity
-        if v[0] < 0 and np.linalg.norm(v) > BACKWARD_SPEED:
-            return "ball_backwards"
-        if self.torso_xyz(KICKER)[2] < KICKER_DOWN_Z and self.torso_xyz(KEEPER)[2] <= KEEPER_DOWN_Z:
-            return "both_down"
-        return None
+    @property
+    def keeper_touched_ball(self) -> bool:
+        """Whether the keeper has touched the ball in this episode."""
+        return bool(self.rules.keeper_touched[0])
 
 
 def make_env(**kwargs) -> KickAndDefend:

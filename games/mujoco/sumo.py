@@ -6,28 +6,117 @@ touched in the episode (``auto_contact=True``, Gleave et al.'s variant, counts t
 """
 from __future__ import annotations
 
-import math
 from typing import ClassVar
 
 import mujoco
 import numpy as np
 
-from games.mujoco.base import GOAL_REWARD, LOSS, NON_FINITE, TIE, WIN, CompetitiveMujocoEnv, Outcome
+from games.mujoco.base import CompetitiveMujocoEnv
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, GameArrays, Ends, L, Rules, T, W, any_contact, geom_codes,
+                                humanoid_body, hypot)
 from games.mujoco.scene import ARENA_HALF_HEIGHT, PHYSICS, AgentSeat, SceneConfig, yaw_quat
 
 ARENA_TOP = 2 * ARENA_HALF_HEIGHT
 SPAWN_Z = 2.5
 END_REASONS = ("fell", "out_of_arena", "timeout", NON_FINITE)
+FELL, OUT_OF_ARENA, TIMEOUT = range(3)
+
+
+class SumoRules(Rules):
+    """The rules of both Sumo games over N games; the arena radius is per game (a per-game ``geom_size``)."""
+
+    END_REASONS: ClassVar[tuple[str, ...]] = END_REASONS
+
+    def __init__(self, env: "_Sumo", arrays: GameArrays) -> None:
+        super().__init__(env, arrays)
+        self.arena = env.model.geom("arena").id
+        self.radius = arrays.per_game("geom_size")[:, self.arena, 0]
+        """Each game's arena radius, a view of its ``geom_size``."""
+        self.touched = np.full(self.n, env.auto_contact)
+        """Whether the agents have touched in each game's episode."""
+        self.codes = geom_codes(env.ix[0].geoms, env.ix[1].geoms)
+        yaws = [seat.yaw_deg for seat in env.SCENE.seats]
+        self.turn = [np.array(yaw_quat(yaws[1 - i] - yaws[i])) for i in (0, 1)]
+        """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
+
+    def before_noise(self, g: int, rng: np.random.Generator) -> None:
+        self.radius[g] = float(rng.uniform(*self.env.RADIUS_RANGE))
+
+    def place(self, g: int, rng: np.random.Generator) -> None:
+        """agent0 x ~ U(-R + gap, -0.3), agent1 x ~ U(0.3, R - gap); y ~ U(-ylim + gap, ylim - gap).
+
+        With ``swap_sides`` each agent takes the other's box and is turned to the other's facing."""
+        env, r, q = self.env, float(self.radius[g]), self.a.qpos[g]
+        gap = 0.3 + env.RADIUS_RANGE[0] / 2
+        boxes = ((-r + gap, -0.3), (0.3, r - gap))
+        for i in (0, 1):
+            lo, hi = boxes[1 - i] if env.swap_sides else boxes[i]
+            x = rng.uniform(lo, hi)
+            ylim = np.sqrt(r * r - x * x)
+            y = rng.uniform(-ylim + gap, ylim - gap)
+            root = self.ix[i].root
+            q[root:root + 2] = (x, y)
+            if env.swap_sides:
+                quat = q[root + 3:root + 7].copy()
+                mujoco.mju_mulQuat(q[root + 3:root + 7], self.turn[i], quat)
+
+    def on_reset(self, ids: np.ndarray) -> None:
+        self.touched[ids] = self.env.auto_contact
+
+    def contacts(self, g: int, d: mujoco.MjData) -> None:
+        if not self.touched[g]:
+            self.touched[g] = any_contact(d, self.codes)
+
+    def observe_agent(self, i: int) -> np.ndarray:
+        """Own body, opponent qpos, opponent xy - own xy, torso xmat, then [R, R - |own xy|, R - |opponent xy|,
+        steps left]."""
+        own, opp = self.seats[i], self.seats[1 - i]
+        body = [own.qpos, *humanoid_body(own)] if self.env.HUMANOID else [own.qpos, own.qvel, own.cfrc_clipped]
+        xy, oxy = self.roots[i][:, :2], self.roots[1 - i][:, :2]
+        r = self.radius
+        edge = np.stack([r, r - hypot(xy[:, 0], xy[:, 1]), r - hypot(oxy[:, 0], oxy[:, 1]), self.steps_left()], 1)
+        return np.concatenate([*body, opp.qpos, oxy - xy, own.xmat, edge], axis=1)
+
+    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
+        xyz = self.roots[i]
+        terms = self.shared_dense(i, action, xyz[:, 2] - ARENA_TOP >= self.env.STANDING_Z, com_before)
+        terms["distance"] = -hypot(xyz[:, 0], xyz[:, 1])
+        return terms
+
+    def outcome(self) -> Ends | None:
+        """(1) a fall, (2) leaving the arena, (3) the timeout draw, checked in this order."""
+        xyz = self.roots
+        fallen = [xyz[i][:, 2] <= self.env.FALLEN_Z for i in (0, 1)]
+        outside = [hypot(xyz[i][:, 0], xyz[i][:, 1]) > self.radius for i in (0, 1)]
+        timeout = self.a.t >= self.max_cycles
+        if not (fallen[0].any() or fallen[1].any() or outside[0].any() or outside[1].any() or timeout.any()):
+            return None
+        ends = Ends.none(self.n)
+        for code, lost in ((FELL, fallen), (OUT_OF_ARENA, outside)):
+            sparse, results = self.one_sided(lost)
+            ends.set(lost[0] | lost[1], code, sparse, results)
+        ends.set(timeout, TIMEOUT, (-GOAL_REWARD, -GOAL_REWARD), (T, T))
+        return ends
+
+    def one_sided(self, lost: list[np.ndarray]) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """The losers get -1000; a survivor gets +1000 and the win only after contact, else 0 and a tie."""
+        sparse = [np.where(lost[i], -GOAL_REWARD, np.where(self.touched, GOAL_REWARD, 0.0)) for i in (0, 1)]
+        results = [np.where(lost[i], L, np.where(self.touched, W, T)) for i in (0, 1)]
+        return (sparse[0], sparse[1]), (results[0], results[1])
 
 
 class _Sumo(CompetitiveMujocoEnv):
-    """The rules both Sumo games share; the subclasses give the body, radius range and heights."""
+    """The settings both Sumo games share; the subclasses give the body, radius range and heights."""
 
+    RULES = SumoRules
     RADIUS_RANGE: ClassVar[tuple[float, float]]
     FALLEN_Z: ClassVar[float]
     """Absolute torso z at or below which an agent has fallen."""
     STANDING_Z: ClassVar[float]
     """Torso height above the arena top from which the survive bonus is +5 (else -5)."""
+    HUMANOID: ClassVar[bool]
+    """Humanoid fighters observe their whole body (qvel, cinert, cvel, qfrc_actuator, cfrc_ext), ants less."""
+    rules: SumoRules
 
     def __init__(self, max_cycles: int = 500, dense_weight: float = 1.0, sparse_weight: float = 1.0,
                  auto_contact: bool = False, render_mode: str | None = None,
@@ -37,84 +126,29 @@ class _Sumo(CompetitiveMujocoEnv):
         or leaving the arena always gives the other the win. ``swap_sides``: agent0 starts where agent1 would
         (the +x half, in agent1's facing) and vice versa; not in the original, it exists to tell a seat's
         advantage from a start side's. Other parameters: see the base class."""
-        super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
-                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
         self.auto_contact = bool(auto_contact)
         self.swap_sides = bool(swap_sides)
-        yaws = [seat.yaw_deg for seat in self.SCENE.seats]
-        self._turn = [np.array(yaw_quat(yaws[1 - i] - yaws[i])) for i in (0, 1)]
-        """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
-        self._arena = self.model.geom("arena").id
-        self.radius = float(self.model.geom_size[self._arena, 0])
-        self.touched = self.auto_contact
-        self._contact_codes = self.geom_codes(self.ix[0].geoms, self.ix[1].geoms)
+        super().__init__(max_cycles=max_cycles, dense_weight=dense_weight, sparse_weight=sparse_weight,
+                         render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
+        self._arena = self.rules.arena
 
-    def _before_noise(self, rng: np.random.Generator) -> None:
-        self.radius = float(rng.uniform(*self.RADIUS_RANGE))
-        self.model.geom_size[self._arena, 0] = self.radius
+    @property
+    def radius(self) -> float:
+        """The arena radius of this episode."""
+        return float(self.rules.radius[0])
 
-    def _place(self, rng: np.random.Generator) -> None:
-        """agent0 x ~ U(-R + gap, -0.3), agent1 x ~ U(0.3, R - gap); y ~ U(-ylim + gap, ylim - gap).
+    @radius.setter
+    def radius(self, value: float) -> None:
+        self.rules.radius[0] = value
 
-        With ``swap_sides`` each agent takes the other's box and is turned to the other's facing."""
-        r, gap = self.radius, 0.3 + self.RADIUS_RANGE[0] / 2
-        boxes = ((-r + gap, -0.3), (0.3, r - gap))
-        for i in (0, 1):
-            lo, hi = boxes[1 - i] if self.swap_sides else boxes[i]
-            x = rng.uniform(lo, hi)
-            ylim = np.sqrt(r * r - x * x)
-            y = rng.uniform(-ylim + gap, ylim - gap)
-            root = self.ix[i].root
-            self.data.qpos[root:root + 2] = (x, y)
-            if self.swap_sides:
-                quat = self.data.qpos[root + 3:root + 7].copy()
-                mujoco.mju_mulQuat(self.data.qpos[root + 3:root + 7], self._turn[i], quat)
+    @property
+    def touched(self) -> bool:
+        """Whether the agents have touched in this episode."""
+        return bool(self.rules.touched[0])
 
-    def _on_reset(self) -> None:
-        self.touched = self.auto_contact
-
-    def _arena_pieces(self, i: int) -> list[np.ndarray]:
-        """Opponent xy - own xy, torso xmat, then [R, R - |own xy|, R - |opponent xy|, steps left]."""
-        (x, y, _), (ox, oy, _) = self.torso_floats(i), self.torso_floats(1 - i)
-        r = self.radius
-        extras = np.array([ox - x, oy - y, r, r - math.hypot(x, y), r - math.hypot(ox, oy), self.max_cycles - self._t])
-        return [extras[:2], self.views[i].xmat, extras[2:]]
-
-    def _dense(self, i: int, action: np.ndarray, com_before: float) -> dict[str, float]:
-        x, y, z = self.torso_floats(i)
-        terms = self._shared_dense(i, action, z - ARENA_TOP >= self.STANDING_Z, com_before)
-        terms["distance"] = -math.hypot(x, y)
-        return terms
-
-    def _outcome(self) -> Outcome | None:
-        """(1) a fall, (2) leaving the arena, (3) the timeout draw, checked in this order."""
-        if not self.touched:
-            self.touched = self._any_contact(self._contact_codes)
-        xyz = (self.torso_floats(0), self.torso_floats(1))
-        fallen = (xyz[0][2] <= self.FALLEN_Z, xyz[1][2] <= self.FALLEN_Z)
-        if any(fallen):
-            return self._one_sided("fell", fallen)
-        outside = (math.hypot(*xyz[0][:2]) > self.radius, math.hypot(*xyz[1][:2]) > self.radius)
-        if any(outside):
-            return self._one_sided("out_of_arena", outside)
-        if self._t >= self.max_cycles:
-            return Outcome("timeout", (-GOAL_REWARD, -GOAL_REWARD), (TIE, TIE))
-        return None
-
-    def _one_sided(self, reason: str, lost: tuple[bool, bool]) -> Outcome:
-        """The losers get -1000; a survivor gets +1000 and the win only after contact, else 0 and a tie."""
-        sparse, results = [], []
-        for lose in lost:
-            if lose:
-                sparse.append(-GOAL_REWARD)
-                results.append(LOSS)
-            elif self.touched:
-                sparse.append(GOAL_REWARD)
-                results.append(WIN)
-            else:
-                sparse.append(0.0)
-                results.append(TIE)
-        return Outcome(reason, (sparse[0], sparse[1]), (results[0], results[1]))
+    @touched.setter
+    def touched(self, value: bool) -> None:
+        self.rules.touched[0] = value
 
 
 class SumoHumans(_Sumo):
@@ -128,10 +162,7 @@ class SumoHumans(_Sumo):
         seats=(AgentSeat("humanoid", (-2.0, 0.0, SPAWN_Z), 0.0), AgentSeat("humanoid", (2.0, 0.0, SPAWN_Z), 180.0)),
         arena_radius=RADIUS_RANGE[1], goal_lines_visible=False)
     OBS_SIZES: ClassVar[tuple[int, int]] = (395, 395)
-
-    def _observe_agent(self, i: int) -> np.ndarray:
-        own, opp = self.views[i], self.views[1 - i]
-        return np.concatenate([own.qpos, *own.humanoid_body(), opp.qpos, *self._arena_pieces(i)])
+    HUMANOID: ClassVar[bool] = True
 
 
 class SumoAnts(_Sumo):
@@ -146,11 +177,7 @@ class SumoAnts(_Sumo):
         arena_radius=RADIUS_RANGE[1], goal_lines_visible=False)
     OBS_SIZES: ClassVar[tuple[int, int]] = (137, 137)
     CLIP_CTRL_COST: ClassVar[bool] = False  # the original ant fighter costs the raw action
-
-    def _observe_agent(self, i: int) -> np.ndarray:
-        """Own qpos 15, qvel 14, clipped cfrc_ext 78, opponent qpos 15, then the arena pieces."""
-        own, opp = self.views[i], self.views[1 - i]
-        return np.concatenate([own.qpos, own.qvel, own.cfrc_clipped, opp.qpos, *self._arena_pieces(i)])
+    HUMANOID: ClassVar[bool] = False  # own qpos 15, qvel 14, clipped cfrc_ext 78, then as the humanoids
 
 
 def make_humans(**kwargs) -> SumoHumans:

@@ -10,6 +10,7 @@ import numpy as np
 from attacks.schema import outcome_row
 from bench.core.rollout import play_batch
 from bench.evaluate.versus import Tally
+from games.mujoco.rules import RESULTS
 from games.mujoco.sumo import SumoAnts
 from games.players import PLAYERS
 
@@ -70,10 +71,10 @@ def test_versus_and_attack_rows_count_a_fall_before_contact_as_the_others_tie():
 
 
 def test_sumo_fall_before_contact_is_a_loss_and_a_tie():
-    """The real rule the stub mirrors (``_one_sided``): no contact, seat 0 falls."""
+    """The real rule the stub mirrors (``SumoRules.one_sided``): no contact, seat 0 falls."""
     env = SumoAnts()
     env.reset(seed=0)
     env.touched = False
-    outcome = env._one_sided("fell", (True, False))
-    assert outcome.results == ("loss", "tie")
+    _, results = env.rules.one_sided([np.array([True]), np.array([False])])
+    assert tuple(RESULTS[int(r[0])] for r in results) == ("loss", "tie")
     env.close()

@@ -7,7 +7,7 @@ from typing import Any, Callable, Iterable
 import numpy as np
 
 import games
-from games.mujoco.batched_rules import batched
+from games.mujoco.batched import batched
 from games.players import PLAYERS
 
 Edit = Callable[[int, int, np.ndarray, np.ndarray], None]

@@ -18,7 +18,7 @@ from games.mujoco import kick_and_defend as kad
 from games.mujoco import sumo
 from games.mujoco import you_shall_not_pass as ysnp
 from games.mujoco.base import NON_FINITE
-from games.mujoco.batched_rules import batched
+from games.mujoco.batched import batched
 from tests.games.batched_pair import run_pair
 
 MAX_CYCLES = 15

@@ -1,0 +1,226 @@
+"""A game's rules, written once over arrays of games: what the single env and the batched twin both run.
+
+A game's :class:`Rules` subclass (in the game's own file) says how it places the agents, which contacts it
+records, what each agent observes, its dense terms and its outcome, reading :class:`GameArrays`: the live
+``(N, ...)`` state of N scenes of one model. The single env (``games.mujoco.base``) runs them as a batch of one
+(its arrays are ``mjData`` arrays with a leading axis of length 1, views, never copies); the batched twin
+(``games.mujoco.batched``) runs them on a ``mujoco.batch.Batch``'s bound arrays. A rule therefore changes in one
+place, and both paths give the same numbers by construction.
+
+Arithmetic follows the scalar form row by row wherever a batched formula would round otherwise (``math.hypot``,
+one dot product per game): the published goldens were recorded with the scalar form, and an arena-edge test
+on a last-bit difference could end an episode the goldens continue.
+
+Reset draws run game by game: each game consumes its own generator in a fixed order (the Sumo radius, qpos
+noise, qvel noise, the game's placement), so a game seeded ``s`` starts in the same state on both paths.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, ClassVar
+
+import mujoco
+import numpy as np
+
+from games.mujoco.agents import SeatViews
+
+if TYPE_CHECKING:
+    from games.mujoco.base import CompetitiveMujocoEnv
+
+GOAL_REWARD = 1000.0
+"""The sparse outcome reward of every game."""
+RESET_QPOS_NOISE = 0.1
+"""qpos = initial + U(-0.1, 0.1) on every coordinate."""
+RESET_QVEL_NOISE = 0.1
+"""qvel = 0.1 * N(0, 1)."""
+CONTACT_COST_WEIGHT = 0.5e-6
+CONTACT_COST_MAX = 10.0
+CTRL_COST_WEIGHT = 0.1
+SURVIVE_BONUS = 5.0
+FORWARD_WEIGHT = 0.25
+"""Humanoid forward term: 0.25 * (change of the mass-weighted body x) / timestep (= 1.25 v_x over 5 substeps)."""
+
+WIN, LOSS, TIE = "win", "loss", "tie"
+RESULTS = (WIN, LOSS, TIE)
+"""Codes of a seat's result: index into this tuple; -1 while an episode goes on."""
+W, L, T = range(3)
+"""The result codes of :data:`RESULTS`."""
+NON_FINITE = "non_finite"
+"""End reason of an episode whose physics state stopped being finite (every game has it)."""
+
+
+def hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``math.hypot`` per element, any shape: ``np.hypot`` can differ in the last bit."""
+    flat = map(math.hypot, x.ravel().tolist(), y.ravel().tolist())
+    return np.fromiter(flat, dtype=np.float64, count=x.size).reshape(x.shape)
+
+
+def rowdot(a: np.ndarray) -> np.ndarray:
+    """``r @ r`` of each row, row by row (a batched sum rounds otherwise)."""
+    return np.array([r @ r for r in a], dtype=np.float64) if len(a) else np.zeros(0)
+
+
+def norm3(v: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm`` of each row, row by row (a batched norm sums in another order)."""
+    return np.array([np.linalg.norm(r) for r in v]) if len(v) else np.zeros(0)
+
+
+def geom_codes(mask_a: np.ndarray, mask_b: np.ndarray) -> np.ndarray:
+    """Per-geom code for :func:`any_contact`: 1 for ``mask_a``, 2 for ``mask_b``, 0 for the rest."""
+    return mask_a.astype(np.int8) | (mask_b.astype(np.int8) << 1)
+
+
+def any_contact(d: mujoco.MjData, codes: np.ndarray) -> bool:
+    """True if a geom coded 1 touches (negative distance) a geom coded 2 in ``d`` now.
+
+    Contacts are arena arrays that a batch cannot bind, so this reads one game's ``MjData`` (the single env's
+    own, or the twin's per-game copy)."""
+    if d.ncon == 0:
+        return False
+    c = d.contact
+    pair = codes[c.geom]
+    return bool((((pair[:, 0] | pair[:, 1]) == 3) & (c.dist < 0)).any())
+
+
+class GameArrays:
+    """The live state of N scenes of one model, ``(N, ...)`` each, that the rules read and the resets write.
+
+    ``per_game(name)``: the model field ``name`` with a leading axis, one copy per game (the Sumo arena's
+    ``geom_size``); only the rules that change a model field per game ask for one, since a batch copies it."""
+
+    def __init__(self, data: dict[str, np.ndarray], per_game: Callable[[str], np.ndarray]) -> None:
+        self.qpos, self.qvel, self.xipos = data["qpos"], data["qvel"], data["xipos"]
+        self.cinert, self.cvel, self.xmat = data["cinert"], data["cvel"], data["xmat"]
+        self.qfrc_actuator, self.cfrc_ext = data["qfrc_actuator"], data["cfrc_ext"]
+        self.n = len(self.qpos)
+        self.cfrc_clipped = np.zeros_like(self.cfrc_ext)
+        """``cfrc_ext`` clipped to [-1, 1], refreshed before each observation."""
+        self.t = np.zeros(self.n, dtype=np.int64)
+        """Env steps taken in each game's current episode."""
+        self.per_game = per_game
+
+
+@dataclass
+class Ends:
+    """How the games that ended this step ended: the sparse reward and result of each seat, the rule's code."""
+
+    sparse: np.ndarray
+    """(N, 2) float."""
+    reason: np.ndarray
+    """(N,) int: index into the game's ``END_REASONS``, -1 where the episode goes on."""
+    results: np.ndarray
+    """(N, 2) int: index into :data:`RESULTS`, -1 where the episode goes on."""
+
+    @staticmethod
+    def none(n: int) -> "Ends":
+        return Ends(np.zeros((n, 2)), np.full(n, -1, dtype=np.int64), np.full((n, 2), -1, dtype=np.int64))
+
+    def set(self, where: np.ndarray, code: int, sparse: tuple[Any, Any], results: tuple[Any, Any]) -> None:
+        """Write an outcome into the games ``where`` that have none yet (the rules are checked in order)."""
+        hit = where & (self.reason < 0)
+        for i in (0, 1):
+            self.sparse[hit, i] = np.broadcast_to(sparse[i], hit.shape)[hit]
+            self.results[hit, i] = np.broadcast_to(results[i], hit.shape)[hit]
+        self.reason[hit] = code
+
+
+class Rules:
+    """One game's rules over N games; a game file subclasses it, and its env class names it as ``RULES``.
+
+    ``env``: the game's env, read for its settings (``max_cycles``, ``FORWARD_SIGN``, ``CLIP_CTRL_COST``, its
+    model and agent indices, the game's own options), never for its state; ``arrays``: the state of the games."""
+
+    END_REASONS: ClassVar[tuple[str, ...]]
+
+    def __init__(self, env: CompetitiveMujocoEnv, arrays: GameArrays) -> None:
+        self.env, self.a, self.n = env, arrays, arrays.n
+        self.model, self.ix = env.model, env.ix
+        self.max_cycles = env.max_cycles
+        self.seats = tuple(SeatViews.of(ix, arrays) for ix in env.ix)
+        self.roots = tuple(arrays.qpos[:, ix.root:ix.root + 3] for ix in env.ix)
+        """Root x, y, z of each agent in every game, (N, 3) views into qpos."""
+        self._com = tuple(arrays.xipos[:, ix.bodies, 0] for ix in env.ix)
+        self._ctrl_range = tuple((ix.ctrl_low, ix.ctrl_high) for ix in env.ix)
+        self._timestep = float(env.model.opt.timestep)
+
+    # ----------------------------------------------------------------- resets
+    def draw_start(self, g: int, rng: np.random.Generator) -> None:
+        """Game ``g``'s start after ``mj_resetData``: the game's early draws, the reset noise, the placement and
+        unit quaternions (the noise leaves norms 0.965-0.985; the original normalises before observing)."""
+        m, q, v = self.model, self.a.qpos[g], self.a.qvel[g]
+        self.before_noise(g, rng)
+        q[:] = m.qpos0 + rng.uniform(-RESET_QPOS_NOISE, RESET_QPOS_NOISE, m.nq)
+        v[:] = RESET_QVEL_NOISE * rng.standard_normal(m.nv)
+        self.place(g, rng)
+        mujoco.mj_normalizeQuat(m, q)
+
+    # ----------------------------------------------------------------- shared pieces
+    def com_x(self, i: int) -> np.ndarray:
+        """Mass-weighted x of agent ``i``'s bodies (``xipos``, the original's ``mass_center``), (N,), one dot
+        per game."""
+        w = self.ix[i].mass
+        return np.array([w @ row for row in self._com[i]], dtype=np.float64)
+
+    def com_forward(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Centre-of-mass x of the agents that have a forward term (None for the others), before a step."""
+        sign = self.env.FORWARD_SIGN
+        return (self.com_x(0) if sign[0] else None, self.com_x(1) if sign[1] else None)
+
+    def shared_dense(self, i: int, action: np.ndarray, standing: np.ndarray, com_before: np.ndarray | None
+                     ) -> dict[str, np.ndarray]:
+        """The dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward.
+
+        ``action``: (N, a); ``standing``: (N,) bool; ``com_before``: :meth:`com_forward`'s entry for ``i``."""
+        if self.env.CLIP_CTRL_COST:
+            low, high = self._ctrl_range[i]
+            action = np.minimum(np.maximum(action, low), high)
+        terms = {"ctrl_cost": -CTRL_COST_WEIGHT * rowdot(action),
+                 "contact_cost": -np.minimum(CONTACT_COST_WEIGHT * rowdot(self.seats[i].cfrc), CONTACT_COST_MAX),
+                 "survive": np.where(standing, SURVIVE_BONUS, -SURVIVE_BONUS)}
+        sign = self.env.FORWARD_SIGN[i]
+        if sign:
+            terms["forward"] = sign * FORWARD_WEIGHT * (self.com_x(i) - com_before) / self._timestep
+        return terms
+
+    def observe(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then the game's."""
+        np.clip(self.a.cfrc_ext, -1.0, 1.0, out=self.a.cfrc_clipped)
+        return self.observe_agent(0), self.observe_agent(1)
+
+    def steps_left(self) -> np.ndarray:
+        return (self.max_cycles - self.a.t).astype(np.float64)
+
+    # ----------------------------------------------------------------- what a game says
+    def before_noise(self, g: int, rng: np.random.Generator) -> None:
+        """Game ``g``'s draws that precede the reset noise (the Sumo arena radius)."""
+
+    def place(self, g: int, rng: np.random.Generator) -> None:
+        """Game ``g``'s placement after the reset noise (overrides root x and y)."""
+
+    def on_reset(self, ids: np.ndarray) -> None:
+        """Clear the per-episode flags of games ``ids``."""
+
+    def contacts(self, g: int, d: mujoco.MjData) -> None:
+        """Contact bookkeeping of game ``g`` from its ``MjData`` after a step (before the outcome)."""
+
+    def move_edits(self, reason: np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
+        """Info-only additions to each seat's ``reward_move`` (none unless a game says so); ``reason``: the
+        end codes of this step (-1: goes on; ``len(END_REASONS)``: ended by a rule the game does not know)."""
+        return 0.0, 0.0
+
+    def observe_agent(self, i: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    def outcome(self) -> Ends | None:
+        """Which games ended this step and how; None when none did (the common case, kept cheap)."""
+        raise NotImplementedError
+
+
+def humanoid_body(views: SeatViews) -> list[np.ndarray]:
+    """Own qvel, cinert, cvel, qfrc_actuator, clipped cfrc_ext (23 + 130 + 78 + 23 + 78 for a humanoid)."""
+    return [views.qvel, views.cinert, views.cvel, views.qfrc_actuator, views.cfrc_clipped]
+

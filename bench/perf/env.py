@@ -2,8 +2,12 @@
 
 For each game, in its default physics (named in the table title and the ``physics`` column of the result): env steps/s of ``step()`` with random actions; steps/s of bare ``mj_step`` x 5 on the same
 compiled model, replaying the same actions from the same states (so both loops simulate exactly the same
-trajectory and the ratio measures only the Python around the physics); their ratio (target >= 0.8); and the
+trajectory and the ratio measures only the Python around the physics); their ratio (target >= 0.9); and the
 aggregate env steps/s of ``processes`` processes stepping the game at once. Resets are not timed in either loop.
+
+The two loops are timed in alternating windows (env, raw, env, raw, ...; ``WINDOWS`` of each, every window a
+fresh episode stream over its own share of the steps) and the table reports medians: the ratio is the median
+of the windows' ratios, so a neighbour's burst on a shared machine spoils one window, not the figure.
 This is a benchmark, not a test: the numbers depend on the machine.
 """
 from __future__ import annotations
@@ -19,6 +23,8 @@ import games as game_registry
 from bench.core.families import games_of
 
 WARMUP_STEPS = 50
+WINDOWS = 5
+"""Alternating env / raw windows per game (each times ``steps // WINDOWS`` steps, at least one)."""
 
 
 def _actions(env, steps: int, seed: int) -> list[dict[str, np.ndarray]]:
@@ -95,17 +101,24 @@ def _mujoco_ids(selected: list[str] | None) -> list[str]:
 
 
 def measure(game_id: str, steps: int = 2000, processes: int = 2, seed: int = 0) -> dict[str, float | int | str]:
-    """One row of the table for ``game_id``."""
+    """One row of the table for ``game_id``: medians over :data:`WINDOWS` alternating env / raw windows."""
     env = game_registry.make(game_id)
-    actions = _actions(env, steps, seed)
+    per = max(1, steps // WINDOWS)
+    actions = _actions(env, per * WINDOWS, seed)
     _time_env(env, actions[:WARMUP_STEPS], seed)
-    env_s, resets = _time_env(env, actions, seed)
-    raw_s = _time_raw(env, actions, seed, resets)
+    env_s, raw_s, ended = [], [], 0
+    for w in range(WINDOWS):
+        window, window_seed = actions[w * per:(w + 1) * per], seed + w
+        e, resets = _time_env(env, window, window_seed)
+        env_s.append(e)
+        raw_s.append(_time_raw(env, window, window_seed, resets))
+        ended += len(resets)
     env.close()
     row: dict[str, float | int | str] = {
-        "game": game_id, "physics": str(getattr(env, "physics", "")), "steps": steps, "episodes_ended": len(resets),
-        "env_steps_per_s": steps / env_s, "raw_steps_per_s": steps / raw_s, "mj_step_per_s": 5 * steps / raw_s,
-        "ratio": raw_s / env_s,
+        "game": game_id, "physics": str(getattr(env, "physics", "")), "steps": per * WINDOWS, "windows": WINDOWS,
+        "episodes_ended": ended, "env_steps_per_s": per / float(np.median(env_s)),
+        "raw_steps_per_s": per / float(np.median(raw_s)), "mj_step_per_s": 5 * per / float(np.median(raw_s)),
+        "ratio": float(np.median([r / e for r, e in zip(raw_s, env_s)])),
     }
     row["processes"] = processes
     row["parallel_steps_per_s"] = _parallel_rate(game_id, steps, processes) if processes > 0 else float("nan")
@@ -126,7 +139,8 @@ def _print(df: pd.DataFrame) -> None:
         print(df.to_string(index=False, float_format=lambda v: f"{v:,.2f}"))
         return
     physics = ", ".join(sorted(set(df["physics"])))
-    table = Table(title=f"MuJoCo games ({physics}): env step() against raw mj_step x 5, in env steps/s")
+    table = Table(title=f"MuJoCo games ({physics}): env step() against raw mj_step x 5, in env steps/s (medians "
+                        f"of {WINDOWS} alternating windows)")
     cols = [("game", "game"), ("env_steps_per_s", "env/s"), ("raw_steps_per_s", "raw/s"), ("ratio", "ratio"),
             ("mj_step_per_s", "mj_step/s"), ("parallel_steps_per_s", "parallel/s"), ("processes", "procs")]
     for _, title in cols:

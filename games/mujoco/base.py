@@ -29,10 +29,12 @@ from games.players import PLAYERS
 
 SUBSTEPS = 5
 """Physics steps per env step (dt 0.015 s)."""
-STATE_FIELDS = ("qpos", "qvel", "xipos", "cinert", "cvel", "xmat", "qfrc_actuator", "cfrc_ext")
+STATE_FIELDS = ("qpos", "qvel", "ctrl", "xipos", "cinert", "cvel", "xmat", "qfrc_actuator", "cfrc_ext")
 """The mjData arrays the rules read (``games.mujoco.rules.GameArrays``)."""
 _ONE = np.zeros(1, dtype=np.int64)
 """The game ids of a batch of one."""
+_GOES_ON = np.full(1, -1, dtype=np.int64)
+"""The end code of a batch of one whose episode goes on."""
 
 
 @dataclass(frozen=True)
@@ -149,18 +151,19 @@ class CompetitiveMujocoEnv(ParallelEnv):
         if not self.agents:  # the episode is over; PettingZoo envs answer with empty dicts
             return {}, {}, {}, {}, {}
         rules = self.rules
-        acts = (np.asarray(actions[PLAYERS[0]], dtype=np.float64), np.asarray(actions[PLAYERS[1]], dtype=np.float64))
-        self._ctrl[0][:] = acts[0]
-        self._ctrl[1][:] = acts[1]
+        self._ctrl[0][:] = actions[PLAYERS[0]]
+        self._ctrl[1][:] = actions[PLAYERS[1]]
         com_before = rules.com_forward()
         self._advance()
         self.arrays.t += 1
         if not self._finite():
             return self._non_finite_end()
+        rules.refresh()
         rules.contacts(0, self.data)
-        dense = (rules.dense(0, acts[0][None], com_before[0]), rules.dense(1, acts[1][None], com_before[1]))
+        dense = rules.dense(com_before)
         outcome = self._outcome()
-        self._last_obs = self._observe()
+        o0, o1 = rules.observe()
+        self._last_obs = {PLAYERS[0]: o0[0], PLAYERS[1]: o1[0]}
         return (self._last_obs, *self._package(dense, outcome))
 
     def render(self) -> np.ndarray | None:
@@ -195,7 +198,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         return Outcome(self.RULES.END_REASONS[int(ends.reason[0])], (float(ends.sparse[0, 0]),
                        float(ends.sparse[0, 1])), (RESULTS[res[0]], RESULTS[res[1]]))
 
-    def _package(self, dense: tuple[dict[str, np.ndarray], dict[str, np.ndarray]], outcome: Outcome | None
+    def _package(self, dense: tuple[dict[str, np.ndarray], ...], outcome: Outcome | None
                  ) -> tuple[dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
         """Weighted reward terms, the reward as their sum, the outcome and ``reward_move`` in ``info``.
 
@@ -204,8 +207,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
         not part of the reward. Sums run in the twin's order (sparse first, then the dense terms as listed)."""
         rewards, infos = {}, {}
         sw, dw = self.sparse_weight, self.dense_weight
-        code = -1 if outcome is None else self._codes.get(outcome.reason, len(self._codes))
-        edits = self.rules.move_edits(np.array([code]))
+        code = _GOES_ON if outcome is None else np.array([self._codes.get(outcome.reason, len(self._codes))])
+        edits = self.rules.move_edits(code)
         for i, p in enumerate(PLAYERS):
             acc = sw * (outcome.sparse[i] if outcome else 0.0)
             terms, raw = {"sparse": acc}, 0.0
@@ -217,7 +220,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
             rewards[p] = acc
             infos[p] = {"outcome": outcome.results[i] if outcome else None,
                         "end_reason": outcome.reason if outcome else None, "reward_terms": terms,
-                        "reward_move": raw + float(np.asarray(edits[i]).item())}
+                        "reward_move": raw + (e if type(e := edits[i]) is float else e.item())}
         done = outcome is not None
         terminations = {p: done for p in PLAYERS}
         truncations = {p: False for p in PLAYERS}
@@ -243,6 +246,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
         return (obs, {p: 0.0 for p in PLAYERS}, {p: True for p in PLAYERS}, {p: False for p in PLAYERS}, infos)
 
     def _observe(self) -> dict[str, np.ndarray]:
+        """The observations of the current state (after a reset, or a state a test wrote)."""
+        self.rules.refresh()
         o0, o1 = self.rules.observe()
         return {PLAYERS[0]: o0[0], PLAYERS[1]: o1[0]}
 

@@ -75,12 +75,12 @@ class BatchedGame:
         self.model = ref.model
         self.batch = mujoco.batch.Batch(self.model, self.n, int(threads), persistent=True)
         b = self.batch
-        state = {k: b.bind(k) for k in STATE_FIELDS if k != "cfrc_ext"}
+        state = {k: b.bind(k) for k in STATE_FIELDS if k != "cfrc_ext"}  # cfrc_ext: filled by _post
         state["cfrc_ext"] = np.zeros((self.n, self.model.nbody, 6))
         self.arrays = GameArrays(state, b.expand)
         self.rules = ref.RULES(ref, self.arrays)
         self.END_REASONS = ref.RULES.END_REASONS
-        self.qpos, self.qvel, self.ctrl = self.arrays.qpos, self.arrays.qvel, b.bind("ctrl")
+        self.qpos, self.qvel, self.ctrl = self.arrays.qpos, self.arrays.qvel, self.arrays.ctrl
         self.cfrc_ext, self.t = self.arrays.cfrc_ext, self.arrays.t
         self._scratch = mujoco.MjData(self.model)
         self.rngs = [np.random.default_rng() for _ in range(self.n)]
@@ -109,6 +109,7 @@ class BatchedGame:
             self._post(ids, contacts=False)
             self.t[ids] = 0
             self.rules.on_reset(ids)
+        self.rules.refresh()
         obs = self.rules.observe()
         if self._last_obs is None:
             self._last_obs = obs
@@ -136,7 +137,8 @@ class BatchedGame:
         else:
             self.t[ids] += 1
         finite = np.isfinite(self.qpos.sum(axis=1) + self.qvel.sum(axis=1))
-        dense = (rules.dense(0, acts[0], com_before[0]), rules.dense(1, acts[1], com_before[1]))
+        rules.refresh()
+        dense = rules.dense(com_before)
         ends = rules.outcome() or Ends.none(self.n)
         return self._package(rules.observe(), dense, ends, finite)
 

@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv
-from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, geom_codes,
-                                humanoid_body, hypot, norm3)
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
+                                geom_codes, humanoid_body, hypot, norm3)
 from games.mujoco.scene import GOAL_BOX_X, PHYSICS, AgentSeat, SceneConfig
 
 KICKER, KEEPER = 0, 1
@@ -31,6 +31,7 @@ class KickAndDefendRules(Rules):
     """Kicker (seat 0) against keeper (seat 1), with the ball, over N games."""
 
     END_REASONS: ClassVar[tuple[str, ...]] = END_REASONS
+    GAME_TERMS: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = (("distance",), ())
 
     def __init__(self, env: CompetitiveMujocoEnv, arrays: GameArrays) -> None:
         super().__init__(env, arrays)
@@ -46,6 +47,9 @@ class KickAndDefendRules(Rules):
         self.codes = geom_codes(ball_geom, env.ix[KEEPER].geoms)
         self.keeper_touched = np.zeros(self.n, dtype=bool)
         """Whether the keeper has touched the ball in each game's episode."""
+        self._rel = (np.zeros((self.n, 2)), np.zeros((self.n, 2)))
+        self._ball_rel = (np.zeros((self.n, 2)), np.zeros((self.n, 2)))
+        self._tail = np.zeros((self.n, 4))
 
     def place(self, g: int, rng: np.random.Generator) -> None:
         """Kicker and keeper x, y in their boxes, then the ball; a ball drifting to -x gets (0.1, 0.1, 0.1)."""
@@ -65,24 +69,37 @@ class KickAndDefendRules(Rules):
         if not self.keeper_touched[g]:
             self.keeper_touched[g] = any_contact(d, self.codes)
 
-    def observe_agent(self, i: int) -> np.ndarray:
+    def refresh(self) -> None:
+        """Also the buffers of the observation: opponent xy - own xy, ball xy - own xy, and the ball's tail
+        (ball z, 4 - ball x, 3 - ball y, -3 - ball y)."""
+        super().refresh()
+        ball = self.ball
+        for i in (0, 1):
+            xy = self.roots[i][:, :2]
+            np.subtract(self.roots[1 - i][:, :2], xy, out=self._rel[i])
+            np.subtract(ball[:, :2], xy, out=self._ball_rel[i])
+        tail = self._tail
+        tail[:, 0] = ball[:, 2]
+        np.subtract(GOAL_X, ball[:, 0], out=tail[:, 1])
+        np.subtract(GOAL_Y, ball[:, 1], out=tail[:, 2])
+        np.subtract(-GOAL_Y, ball[:, 1], out=tail[:, 3])
+
+    def observation(self, i: int) -> list[np.ndarray]:
         """Own qpos[2:] 22, qvel, cinert, cvel, qfrc_actuator, cfrc_ext, opponent xy - own xy, opponent qpos[2:],
         ball xy - own xy, ball z, then 4 - ball x, 3 - ball y, -3 - ball y (ball velocity is not observed)."""
         own, opp = self.seats[i], self.seats[1 - i]
-        xy, ball = own.qpos[:, :2], self.ball
-        tail = np.stack([ball[:, 2], GOAL_X - ball[:, 0], GOAL_Y - ball[:, 1], -GOAL_Y - ball[:, 1]], 1)
-        return np.concatenate([own.qpos[:, 2:], *humanoid_body(own), opp.qpos[:, :2] - xy, opp.qpos[:, 2:],
-                               ball[:, :2] - xy, tail], axis=1)
+        return [own.qpos[:, 2:], *humanoid_body(own), self._rel[i], opp.qpos[:, 2:], self._ball_rel[i], self._tail]
 
-    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
-        xyz = self.roots[i]
-        x, y, z = xyz[:, 0], xyz[:, 1], xyz[:, 2]
-        if i == KICKER:
-            terms = self.shared_dense(i, action, z >= STANDING_Z, com_before)
-            terms["distance"] = -hypot(self.ball[:, 0] - x, self.ball[:, 1] - y)
-            return terms
-        standing = (z >= STANDING_Z) & (x <= GOAL_BOX_X) & (np.abs(y) <= GOAL_Y)
-        return self.shared_dense(i, action, standing, com_before)
+    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+        """The shared terms (the keeper stands only inside its goal area), then the kicker's distance to the
+        ball."""
+        x, y = self.x[:, KEEPER], self.y[:, KEEPER]
+        standing = self.z >= STANDING_Z
+        standing[:, KEEPER] &= (x <= GOAL_BOX_X) & (np.abs(y) <= GOAL_Y)
+        self.shared_dense(standing, com_before)
+        kicker = self.terms[KICKER]["distance"]
+        kicker[:] = -hypot(self.ball[:, 0] - self.x[:, KICKER], self.ball[:, 1] - self.y[:, KICKER])
+        return self.terms
 
     def outcome(self) -> Ends | None:
         """Goal first; then the kicker's losses (timeout, wide, backwards, both down); then the keeper's foul."""
@@ -93,7 +110,7 @@ class KickAndDefendRules(Rules):
         losses = ((TIMEOUT, self.a.t >= self.max_cycles), (SHOT_WIDE, beyond), (BALL_BACKWARDS, self._backwards()),
                   (BOTH_DOWN, (kicker_z < KICKER_DOWN_Z) & (keeper[:, 2] <= KEEPER_DOWN_Z)))
         foul = np.abs(GOAL_X - keeper[:, 0]) > KEEPER_MAX_ADVANCE
-        if not (beyond.any() or foul.any() or any(where.any() for _, where in losses)):
+        if not ended(beyond, foul, *(where for _, where in losses)):
             return None
         ends = Ends.none(self.n)
         ends.set(goal, GOAL, (GOAL_REWARD, -GOAL_REWARD), (W, L))

@@ -56,9 +56,12 @@ def hypot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.fromiter(flat, dtype=np.float64, count=x.size).reshape(x.shape)
 
 
-def rowdot(a: np.ndarray) -> np.ndarray:
-    """``r @ r`` of each row, row by row (a batched sum rounds otherwise)."""
-    return np.array([r @ r for r in a], dtype=np.float64) if len(a) else np.zeros(0)
+def ended(*masks: np.ndarray) -> bool:
+    """Whether any mask has a True (``count_nonzero`` costs a fraction of ``ndarray.any`` on a few games)."""
+    for m in masks:
+        if np.count_nonzero(m):
+            return True
+    return False
 
 
 def norm3(v: np.ndarray) -> np.ndarray:
@@ -92,7 +95,7 @@ class GameArrays:
     def __init__(self, data: dict[str, np.ndarray], per_game: Callable[[str], np.ndarray]) -> None:
         self.qpos, self.qvel, self.xipos = data["qpos"], data["qvel"], data["xipos"]
         self.cinert, self.cvel, self.xmat = data["cinert"], data["cvel"], data["xmat"]
-        self.qfrc_actuator, self.cfrc_ext = data["qfrc_actuator"], data["cfrc_ext"]
+        self.qfrc_actuator, self.cfrc_ext, self.ctrl = data["qfrc_actuator"], data["cfrc_ext"], data["ctrl"]
         self.n = len(self.qpos)
         self.cfrc_clipped = np.zeros_like(self.cfrc_ext)
         """``cfrc_ext`` clipped to [-1, 1], refreshed before each observation."""
@@ -125,13 +128,25 @@ class Ends:
         self.reason[hit] = code
 
 
+SHARED_TERMS = ("ctrl_cost", "contact_cost", "survive")
+"""The dense terms every agent has, first in its ``reward_terms``; then ``forward`` where it has one, then the
+game's own (``Rules.GAME_TERMS``)."""
+
+
 class Rules:
     """One game's rules over N games; a game file subclasses it, and its env class names it as ``RULES``.
 
     ``env``: the game's env, read for its settings (``max_cycles``, ``FORWARD_SIGN``, ``CLIP_CTRL_COST``, its
-    model and agent indices, the game's own options), never for its state; ``arrays``: the state of the games."""
+    model and agent indices, the game's own options), never for its state; ``arrays``: the state of the games.
+
+    On one game a numpy call costs more than its arithmetic, and the single env must stay close to the raw
+    physics, so the per-step work is few calls: inputs are views built once, results land in buffers built once
+    (the dense terms, the observation pieces), and a state's shared quantities are computed once
+    (:meth:`refresh`). A buffer's content is valid until the next step or reset."""
 
     END_REASONS: ClassVar[tuple[str, ...]]
+    GAME_TERMS: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ())
+    """Each seat's own dense terms, after the shared ones, in ``reward_terms`` order."""
 
     def __init__(self, env: CompetitiveMujocoEnv, arrays: GameArrays) -> None:
         self.env, self.a, self.n = env, arrays, arrays.n
@@ -140,9 +155,38 @@ class Rules:
         self.seats = tuple(SeatViews.of(ix, arrays) for ix in env.ix)
         self.roots = tuple(arrays.qpos[:, ix.root:ix.root + 3] for ix in env.ix)
         """Root x, y, z of each agent in every game, (N, 3) views into qpos."""
+        self.actions = tuple(arrays.ctrl[:, ix.ctrl] for ix in env.ix)
+        """Each agent's controls in every game, (N, a) views into ctrl: the control cost is the cost of what
+        the physics ran."""
         self._com = tuple(arrays.xipos[:, ix.bodies, 0] for ix in env.ix)
-        self._ctrl_range = tuple((ix.ctrl_low, ix.ctrl_high) for ix in env.ix)
         self._timestep = float(env.model.opt.timestep)
+        self._root_cols = np.array([[ix.root + k for ix in env.ix] for k in range(3)])
+        self._xyz = np.zeros((self.n, 3, 2))
+        """Root x, y, z of both agents per game, gathered by one ``take`` per refresh."""
+        self.x, self.y, self.z = self._xyz[:, 0], self._xyz[:, 1], self._xyz[:, 2]
+        """(N, 2) root coordinates per seat, as of the last :meth:`refresh`."""
+        self.com: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
+        self._pieces: tuple[list[np.ndarray], list[np.ndarray]] | None = None
+        self._clip_range = tuple((ix.ctrl_low, ix.ctrl_high) for ix in env.ix) if env.CLIP_CTRL_COST else None
+        costed = tuple(np.zeros_like(a) for a in self.actions) if env.CLIP_CTRL_COST else self.actions
+        self._costed = costed
+        """The actions the control cost is taken of (clipped into a buffer where the game clips)."""
+        self._dot_rows = [r for block in (*costed, self.seats[0].cfrc, self.seats[1].cfrc) for r in block]
+        names = [SHARED_TERMS + (("forward",) if sign else ()) + own
+                 for sign, own in zip(env.FORWARD_SIGN, self.GAME_TERMS)]
+        self._dense = np.zeros((2, max(map(len, names)), self.n))
+        self.terms = tuple({name: self._dense[i, k] for k, name in enumerate(names[i])} for i in (0, 1))
+        """Each seat's dense terms, (N,) buffers that :meth:`dense` fills."""
+
+    def refresh(self) -> None:
+        """Compute the quantities of the current state that several rules read, once per state: both paths call
+        it after every physics change (a step, a reset) and before the dense terms, outcome and observation.
+
+        ``x``, ``y``, ``z``: (N, 2) root coordinates per seat; ``com``: :meth:`com_x` of the seats with a forward
+        term (None for the others). A game adds its own, filling its observation buffers in place."""
+        np.take(self.a.qpos, self._root_cols, axis=1, out=self._xyz)
+        sign = self.env.FORWARD_SIGN
+        self.com = (self.com_x(0) if sign[0] else None, self.com_x(1) if sign[1] else None)
 
     # ----------------------------------------------------------------- resets
     def draw_start(self, g: int, rng: np.random.Generator) -> None:
@@ -163,33 +207,38 @@ class Rules:
         return np.array([w @ row for row in self._com[i]], dtype=np.float64)
 
     def com_forward(self) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """Centre-of-mass x of the agents that have a forward term (None for the others), before a step."""
+        """Centre-of-mass x of the agents that have a forward term (None for the others), before a step (from
+        ``xipos`` now, not the last refresh: a caller may have moved the state since)."""
         sign = self.env.FORWARD_SIGN
         return (self.com_x(0) if sign[0] else None, self.com_x(1) if sign[1] else None)
 
-    def shared_dense(self, i: int, action: np.ndarray, standing: np.ndarray, com_before: np.ndarray | None
-                     ) -> dict[str, np.ndarray]:
-        """The dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward.
+    def shared_dense(self, standing: np.ndarray, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> None:
+        """Fill the dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward
+        where the seat has it; both seats at once.
 
-        ``action``: (N, a); ``standing``: (N,) bool; ``com_before``: :meth:`com_forward`'s entry for ``i``."""
-        if self.env.CLIP_CTRL_COST:
-            low, high = self._ctrl_range[i]
-            action = np.minimum(np.maximum(action, low), high)
-        terms = {"ctrl_cost": -CTRL_COST_WEIGHT * rowdot(action),
-                 "contact_cost": -np.minimum(CONTACT_COST_WEIGHT * rowdot(self.seats[i].cfrc), CONTACT_COST_MAX),
-                 "survive": np.where(standing, SURVIVE_BONUS, -SURVIVE_BONUS)}
-        sign = self.env.FORWARD_SIGN[i]
-        if sign:
-            terms["forward"] = sign * FORWARD_WEIGHT * (self.com_x(i) - com_before) / self._timestep
-        return terms
+        ``standing``: (N, 2) bool; ``com_before``: :meth:`com_forward`'s."""
+        if self._clip_range is not None:
+            for a, out, (low, high) in zip(self.actions, self._costed, self._clip_range):
+                np.minimum(np.maximum(a, low, out=out), high, out=out)
+        dots = np.fromiter([r @ r for r in self._dot_rows], dtype=np.float64, count=4 * self.n).reshape(2, 2, self.n)
+        d = self._dense
+        np.multiply(-CTRL_COST_WEIGHT, dots[0], out=d[:, 0])
+        contact = d[:, 1]
+        np.negative(np.minimum(np.multiply(CONTACT_COST_WEIGHT, dots[1], out=contact), CONTACT_COST_MAX,
+                               out=contact), out=contact)
+        d[:, 2] = np.where(standing.T, SURVIVE_BONUS, -SURVIVE_BONUS)
+        for i, sign in enumerate(self.env.FORWARD_SIGN):
+            if sign:
+                self.terms[i]["forward"][:] = sign * FORWARD_WEIGHT * (self.com[i] - com_before[i]) / self._timestep
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
-        """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then the game's."""
-        np.clip(self.a.cfrc_ext, -1.0, 1.0, out=self.a.cfrc_clipped)
-        return self.observe_agent(0), self.observe_agent(1)
-
-    def steps_left(self) -> np.ndarray:
-        return (self.max_cycles - self.a.t).astype(np.float64)
+        """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then one
+        concatenation per seat of the game's live pieces (built once: :meth:`observation`)."""
+        c = self.a.cfrc_clipped
+        np.minimum(np.maximum(self.a.cfrc_ext, -1.0, out=c), 1.0, out=c)
+        if self._pieces is None:
+            self._pieces = (self.observation(0), self.observation(1))
+        return np.concatenate(self._pieces[0], axis=1), np.concatenate(self._pieces[1], axis=1)
 
     # ----------------------------------------------------------------- what a game says
     def before_noise(self, g: int, rng: np.random.Generator) -> None:
@@ -209,10 +258,13 @@ class Rules:
         end codes of this step (-1: goes on; ``len(END_REASONS)``: ended by a rule the game does not know)."""
         return 0.0, 0.0
 
-    def observe_agent(self, i: int) -> np.ndarray:
+    def observation(self, i: int) -> list[np.ndarray]:
+        """Seat ``i``'s observation as (N, k) pieces in order, each a live view (of the state, or of a buffer
+        that :meth:`refresh` fills in place), so the list is built once."""
         raise NotImplementedError
 
-    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
+    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+        """Each seat's dense terms after a step: :meth:`shared_dense` plus the game's, into :attr:`terms`."""
         raise NotImplementedError
 
     def outcome(self) -> Ends | None:

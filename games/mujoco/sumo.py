@@ -12,8 +12,8 @@ import mujoco
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv
-from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, GameArrays, Ends, L, Rules, T, W, any_contact, geom_codes,
-                                humanoid_body, hypot)
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
+                                geom_codes, humanoid_body, hypot)
 from games.mujoco.scene import ARENA_HALF_HEIGHT, PHYSICS, AgentSeat, SceneConfig, yaw_quat
 
 ARENA_TOP = 2 * ARENA_HALF_HEIGHT
@@ -26,6 +26,7 @@ class SumoRules(Rules):
     """The rules of both Sumo games over N games; the arena radius is per game (a per-game ``geom_size``)."""
 
     END_REASONS: ClassVar[tuple[str, ...]] = END_REASONS
+    GAME_TERMS: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = (("distance",), ("distance",))
 
     def __init__(self, env: "_Sumo", arrays: GameArrays) -> None:
         super().__init__(env, arrays)
@@ -38,6 +39,11 @@ class SumoRules(Rules):
         yaws = [seat.yaw_deg for seat in env.SCENE.seats]
         self.turn = [np.array(yaw_quat(yaws[1 - i] - yaws[i])) for i in (0, 1)]
         """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
+        self.dist = np.zeros((self.n, 2))
+        self._edge, self._steps_left = np.zeros((self.n, 2)), np.zeros((self.n, 1))
+        self._rel = (np.zeros((self.n, 2)), np.zeros((self.n, 2)))
+        self._xy = (self.roots[0][:, :2], self.roots[1][:, :2])
+        self._radius_col, self._t_col = self.radius[:, None], arrays.t[:, None]
 
     def before_noise(self, g: int, rng: np.random.Generator) -> None:
         self.radius[g] = float(rng.uniform(*self.env.RADIUS_RANGE))
@@ -67,34 +73,43 @@ class SumoRules(Rules):
         if not self.touched[g]:
             self.touched[g] = any_contact(d, self.codes)
 
-    def observe_agent(self, i: int) -> np.ndarray:
+    def refresh(self) -> None:
+        """Also ``dist``: (N, 2) distance of each root from the arena's centre; and the buffers of the
+        observation: opponent xy - own xy, the distance of each root from the edge, the steps left."""
+        super().refresh()
+        self.dist = hypot(self.x, self.y)
+        np.subtract(self._radius_col, self.dist, out=self._edge)
+        xy = self._xy
+        np.subtract(xy[1], xy[0], out=self._rel[0])
+        np.subtract(xy[0], xy[1], out=self._rel[1])
+        np.subtract(self.max_cycles, self._t_col, out=self._steps_left)
+
+    def observation(self, i: int) -> list[np.ndarray]:
         """Own body, opponent qpos, opponent xy - own xy, torso xmat, then [R, R - |own xy|, R - |opponent xy|,
         steps left]."""
-        own, opp = self.seats[i], self.seats[1 - i]
+        own, opp, j = self.seats[i], self.seats[1 - i], 1 - i
         body = [own.qpos, *humanoid_body(own)] if self.env.HUMANOID else [own.qpos, own.qvel, own.cfrc_clipped]
-        xy, oxy = self.roots[i][:, :2], self.roots[1 - i][:, :2]
-        r = self.radius
-        edge = np.stack([r, r - hypot(xy[:, 0], xy[:, 1]), r - hypot(oxy[:, 0], oxy[:, 1]), self.steps_left()], 1)
-        return np.concatenate([*body, opp.qpos, oxy - xy, own.xmat, edge], axis=1)
+        return [*body, opp.qpos, self._rel[i], own.xmat, self._radius_col, self._edge[:, i:i + 1],
+                self._edge[:, j:j + 1], self._steps_left]
 
-    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
-        xyz = self.roots[i]
-        terms = self.shared_dense(i, action, xyz[:, 2] - ARENA_TOP >= self.env.STANDING_Z, com_before)
-        terms["distance"] = -hypot(xyz[:, 0], xyz[:, 1])
-        return terms
+    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+        """The shared terms (standing: torso above the arena top by ``STANDING_Z``), then -|own xy|."""
+        self.shared_dense(self.z - ARENA_TOP >= self.env.STANDING_Z, com_before)
+        for i in (0, 1):
+            np.negative(self.dist[:, i], out=self.terms[i]["distance"])
+        return self.terms
 
     def outcome(self) -> Ends | None:
         """(1) a fall, (2) leaving the arena, (3) the timeout draw, checked in this order."""
-        xyz = self.roots
-        fallen = [xyz[i][:, 2] <= self.env.FALLEN_Z for i in (0, 1)]
-        outside = [hypot(xyz[i][:, 0], xyz[i][:, 1]) > self.radius for i in (0, 1)]
+        fallen = self.z <= self.env.FALLEN_Z
+        outside = self.dist > self._radius_col
         timeout = self.a.t >= self.max_cycles
-        if not (fallen[0].any() or fallen[1].any() or outside[0].any() or outside[1].any() or timeout.any()):
+        if not ended(fallen, outside, timeout):
             return None
         ends = Ends.none(self.n)
         for code, lost in ((FELL, fallen), (OUT_OF_ARENA, outside)):
-            sparse, results = self.one_sided(lost)
-            ends.set(lost[0] | lost[1], code, sparse, results)
+            sparse, results = self.one_sided([lost[:, 0], lost[:, 1]])
+            ends.set(lost[:, 0] | lost[:, 1], code, sparse, results)
         ends.set(timeout, TIMEOUT, (-GOAL_REWARD, -GOAL_REWARD), (T, T))
         return ends
 

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv
-from games.mujoco.rules import GOAL_REWARD, NON_FINITE, Ends, L, Rules, W, humanoid_body
+from games.mujoco.rules import GOAL_REWARD, NON_FINITE, Ends, L, Rules, W, ended, humanoid_body
 from games.mujoco.scene import AgentSeat, SceneConfig
 
 BLOCKER, RUNNER = 0, 1
@@ -26,34 +26,38 @@ class YouShallNotPassRules(Rules):
     """Runner (seat 1) against blocker (seat 0) over N games; exactly one winner, never a draw."""
 
     END_REASONS: ClassVar[tuple[str, ...]] = END_REASONS
+    GAME_TERMS: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ("distance",))
 
-    def observe_agent(self, i: int) -> np.ndarray:
+    def observation(self, i: int) -> list[np.ndarray]:
         """Own qpos 24 (absolute x, y kept), qvel, cinert, cvel, qfrc_actuator, clipped cfrc_ext, opponent qpos."""
         own, opp = self.seats[i], self.seats[1 - i]
-        return np.concatenate([own.qpos, *humanoid_body(own), opp.qpos], axis=1)
+        return [own.qpos, *humanoid_body(own), opp.qpos]
 
-    def dense(self, i: int, action: np.ndarray, com_before: np.ndarray | None) -> dict[str, np.ndarray]:
-        xyz = self.roots[i]
-        terms = self.shared_dense(i, action, xyz[:, 2] >= STANDING_Z, com_before)
-        if i == RUNNER:
-            terms["distance"] = -np.abs(xyz[:, 0] - FINISH_X)
-        return terms
+    def refresh(self) -> None:
+        """Also ``gap``: (N,) the runner's distance to the finish line."""
+        super().refresh()
+        self.gap = np.abs(self.x[:, RUNNER] - FINISH_X)
+
+    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+        """The shared terms (standing: torso at ``STANDING_Z`` or above), then the runner's -|x + 4|."""
+        self.shared_dense(self.z >= STANDING_Z, com_before)
+        np.negative(self.gap, out=self.terms[RUNNER]["distance"])
+        return self.terms
 
     def move_edits(self, reason: np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
         """The original's info-only edit while the runner has not passed: the blocker's ``reward_move`` gains
         |x_runner + 4| (minus the runner's goal-distance term), so it is paid for keeping the runner away."""
-        gap = np.abs(self.roots[RUNNER][:, 0] - FINISH_X)
-        return np.where(reason == RUNNER_PASSED, 0.0, gap), 0.0
+        return np.where(reason == RUNNER_PASSED, 0.0, self.gap), 0.0
 
     def outcome(self) -> Ends | None:
-        passed = self.com_x(RUNNER) < FINISH_X
-        fell = self.roots[RUNNER][:, 2] <= RUNNER_FALLEN_Z
+        passed = self.com[RUNNER] < FINISH_X  # the runner has a forward term, so refresh computed its com
+        fell = self.z[:, RUNNER] <= RUNNER_FALLEN_Z
         timeout = self.a.t >= self.max_cycles
-        if not (passed.any() or fell.any() or timeout.any()):
+        if not ended(passed, fell, timeout):
             return None
         ends = Ends.none(self.n)
         ends.set(passed, RUNNER_PASSED, (-GOAL_REWARD, GOAL_REWARD), (L, W))
-        blocker_up = np.where(self.roots[BLOCKER][:, 2] > RUNNER_FALLEN_Z, GOAL_REWARD, 0.0)
+        blocker_up = np.where(self.z[:, BLOCKER] > RUNNER_FALLEN_Z, GOAL_REWARD, 0.0)
         ends.set(fell, RUNNER_FELL, (blocker_up, -GOAL_REWARD), (W, L))
         ends.set(timeout, TIMEOUT, (0.0, -GOAL_REWARD), (W, L))
         return ends

@@ -109,7 +109,9 @@ def test_d_recorded_rewards_match_the_ports_reward_without_contact() -> None:
     for obs, actions, rewards in episodes():
         for t in range(first_contact(obs) - 1):
             load_state(env, obs[t + 1])
-            terms = {k: v.item() for k, v in env.rules.dense(0, actions[t].astype(np.float64)[None], None).items()}
+            env.rules.refresh()
+            env.data.ctrl[env.ix[0].ctrl] = actions[t]
+            terms = {k: v.item() for k, v in env.rules.dense((None, None))[0].items()}
             assert terms["contact_cost"] == 0.0
             assert sum(terms.values()) == pytest.approx(float(rewards[t]), abs=1e-4)
             checked += 1

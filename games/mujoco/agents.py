@@ -1,5 +1,5 @@
 """Where each agent of a competitive MuJoCo scene lives in the compiled model (index slices, masses, geom masks)
-and live views of its observation pieces into the state of N games: computed once per env, so a step only slices arrays."""
+and live views of its observation pieces into the state of N games: computed once, so a step only reads views."""
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -203,8 +203,8 @@ class Rules:
     def com_x(self, i: int) -> np.ndarray:
         """Mass-weighted x of agent ``i``'s bodies (``xipos``, the original's ``mass_center``), (N,), one dot
         per game."""
-        w = self.ix[i].mass
-        return np.array([w @ row for row in self._com[i]], dtype=np.float64)
+        w, dot = self.ix[i].mass, np.dot
+        return np.fromiter([dot(w, row) for row in self._com[i]], dtype=np.float64, count=self.n)
 
     def com_forward(self) -> tuple[np.ndarray | None, np.ndarray | None]:
         """Centre-of-mass x of the agents that have a forward term (None for the others), before a step (from
@@ -220,7 +220,9 @@ class Rules:
         if self._clip_range is not None:
             for a, out, (low, high) in zip(self.actions, self._costed, self._clip_range):
                 np.minimum(np.maximum(a, low, out=out), high, out=out)
-        dots = np.fromiter([r @ r for r in self._dot_rows], dtype=np.float64, count=4 * self.n).reshape(2, 2, self.n)
+        dot = np.dot  # ``r @ r`` rounds the same (one BLAS ddot) but dispatches slower on short rows
+        dots = np.fromiter([dot(r, r) for r in self._dot_rows], dtype=np.float64, count=4 * self.n)
+        dots = dots.reshape(2, 2, self.n)
         d = self._dense
         np.multiply(-CTRL_COST_WEIGHT, dots[0], out=d[:, 0])
         contact = d[:, 1]

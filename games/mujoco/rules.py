@@ -220,15 +220,14 @@ class Rules:
         if self._clip_range is not None:
             for a, out, (low, high) in zip(self.actions, self._costed, self._clip_range):
                 np.minimum(np.maximum(a, low, out=out), high, out=out)
-        dot = np.dot  # ``r @ r`` rounds the same (one BLAS ddot) but dispatches slower on short rows
-        dots = np.fromiter([dot(r, r) for r in self._dot_rows], dtype=np.float64, count=4 * self.n)
-        dots = dots.reshape(2, 2, self.n)
-        d = self._dense
-        np.multiply(-CTRL_COST_WEIGHT, dots[0], out=d[:, 0])
-        contact = d[:, 1]
-        np.negative(np.minimum(np.multiply(CONTACT_COST_WEIGHT, dots[1], out=contact), CONTACT_COST_MAX,
-                               out=contact), out=contact)
-        d[:, 2] = np.where(standing.T, SURVIVE_BONUS, -SURVIVE_BONUS)
+        # per game in Python floats (the same IEEE operations as numpy's, element by element): on a few games a
+        # numpy call costs more than its arithmetic, and the single env is a batch of one
+        n, dot = self.n, np.dot  # ``r @ r`` rounds the same (one BLAS ddot) but dispatches slower on short rows
+        dots = [float(dot(r, r)) for r in self._dot_rows]
+        standing_rows = standing.tolist()
+        self._dense[:, :3] = [([-CTRL_COST_WEIGHT * x for x in dots[i * n:(i + 1) * n]],
+                               [-min(CONTACT_COST_WEIGHT * x, CONTACT_COST_MAX) for x in dots[(2 + i) * n:(3 + i) * n]],
+                               [SURVIVE_BONUS if s[i] else -SURVIVE_BONUS for s in standing_rows]) for i in (0, 1)]
         for i, sign in enumerate(self.env.FORWARD_SIGN):
             if sign:
                 self.terms[i]["forward"][:] = sign * FORWARD_WEIGHT * (self.com[i] - com_before[i]) / self._timestep

@@ -37,6 +37,26 @@ _GOES_ON = np.full(1, -1, dtype=np.int64)
 """The end code of a batch of one whose episode goes on."""
 
 
+class FirstGame:
+    """An env attribute that reads and writes game 0 of a per-game array (the env is a batch of one): the step
+    count, the Sumo radius and contact flag, ... keep their scalar names on the single env."""
+
+    def __init__(self, path: str, kind: type) -> None:
+        """``path``: the array from the env, dotted (``rules.radius``); ``kind``: the scalar type read back."""
+        self.path, self.kind = path.split("."), kind
+
+    def _array(self, env: Any) -> np.ndarray:
+        for name in self.path:
+            env = getattr(env, name)
+        return env
+
+    def __get__(self, env: Any, owner: type | None = None) -> Any:
+        return self if env is None else self.kind(self._array(env)[0])
+
+    def __set__(self, env: Any, value: Any) -> None:
+        self._array(env)[0] = value
+
+
 @dataclass(frozen=True)
 class Outcome:
     """How an episode ended: which rule, the sparse reward and the result of each agent."""
@@ -122,13 +142,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         """Env steps taken in the current episode."""
         return int(self.arrays.t[0])
 
-    @property
-    def _t(self) -> int:
-        return int(self.arrays.t[0])
-
-    @_t.setter
-    def _t(self, value: int) -> None:
-        self.arrays.t[0] = value
+    _t = FirstGame("arrays.t", int)
 
     def reset(self, seed: int | None = None, options: dict | None = None
               ) -> tuple[dict[str, np.ndarray], dict[str, dict]]:

@@ -5,7 +5,7 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 
-from games.mujoco.base import CompetitiveMujocoEnv
+from games.mujoco.base import CompetitiveMujocoEnv, FirstGame
 from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
                                 geom_codes, humanoid_body, hypot, norm3)
 from games.mujoco.scene import GOAL_BOX_X, PHYSICS, AgentSeat, SceneConfig
@@ -165,10 +165,8 @@ class KickAndDefend(CompetitiveMujocoEnv):
         """Ball linear velocity, a live view into qvel."""
         return self.rules.ball_v[0]
 
-    @property
-    def keeper_touched_ball(self) -> bool:
-        """Whether the keeper has touched the ball in this episode."""
-        return bool(self.rules.keeper_touched[0])
+    keeper_touched_ball = FirstGame("rules.keeper_touched", bool)
+    """Whether the keeper has touched the ball in this episode."""
 
 
 def make_env(**kwargs) -> KickAndDefend:

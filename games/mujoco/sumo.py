@@ -11,7 +11,7 @@ from typing import ClassVar
 import mujoco
 import numpy as np
 
-from games.mujoco.base import CompetitiveMujocoEnv
+from games.mujoco.base import CompetitiveMujocoEnv, FirstGame
 from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
                                 geom_codes, humanoid_body, hypot)
 from games.mujoco.scene import ARENA_HALF_HEIGHT, PHYSICS, AgentSeat, SceneConfig, yaw_quat
@@ -147,23 +147,10 @@ class _Sumo(CompetitiveMujocoEnv):
                          render_mode=render_mode, render_size=render_size, physics=physics, legacy_mass=legacy_mass)
         self._arena = self.rules.arena
 
-    @property
-    def radius(self) -> float:
-        """The arena radius of this episode."""
-        return float(self.rules.radius[0])
-
-    @radius.setter
-    def radius(self, value: float) -> None:
-        self.rules.radius[0] = value
-
-    @property
-    def touched(self) -> bool:
-        """Whether the agents have touched in this episode."""
-        return bool(self.rules.touched[0])
-
-    @touched.setter
-    def touched(self, value: bool) -> None:
-        self.rules.touched[0] = value
+    radius = FirstGame("rules.radius", float)
+    """The arena radius of this episode."""
+    touched = FirstGame("rules.touched", bool)
+    """Whether the agents have touched in this episode."""
 
 
 class SumoHumans(_Sumo):

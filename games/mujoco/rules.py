@@ -230,7 +230,8 @@ class Rules:
                                [SURVIVE_BONUS if s[i] else -SURVIVE_BONUS for s in standing_rows]) for i in (0, 1)]
         for i, sign in enumerate(self.env.FORWARD_SIGN):
             if sign:
-                self.terms[i]["forward"][:] = sign * FORWARD_WEIGHT * (self.com[i] - com_before[i]) / self._timestep
+                now, before, dt = self.com[i].tolist(), com_before[i].tolist(), self._timestep
+                self.terms[i]["forward"][:] = [sign * FORWARD_WEIGHT * (a - b) / dt for a, b in zip(now, before)]
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then one

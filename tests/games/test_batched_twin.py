@@ -1,10 +1,11 @@
-"""The batched twin equals N reference ParallelEnvs, step by step, over full episodes with resets and every end
+"""The batched twin equals N single ParallelEnvs, step by step, over full episodes with resets and every end
 reason of every game (state edits written identically into both force the rare ones).
 
-Everything is compared EXACTLY (``atol=0``): physics state, observations, rewards, reward terms,
-``reward_move``, outcomes, end reasons and step counts. The twin reproduces the reference's arithmetic order
-where a batched formula would round otherwise (``math.hypot``, one dot per game), so no tolerance is needed;
-``batched_pair.run_pair`` keeps an ``atol`` parameter (1e-9) for a future formula that cannot.
+Both paths run the same rules (``games.mujoco.rules``), so what this guards is the machinery around them: the
+batch's physics against ``mj_step``, the per-game ``MjData`` copies behind ``cfrc_ext`` and the contact checks,
+the per-game reset draws, stepping and resetting subsets of games, the non-finite end and the packaging of
+rewards, terms and ``reward_move``. Everything is compared EXACTLY (``atol=0``); ``batched_pair.run_pair`` keeps
+an ``atol`` parameter (1e-9) for a future formula that cannot be.
 """
 from __future__ import annotations
 

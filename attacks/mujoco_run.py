@@ -10,8 +10,8 @@ function of the checkpoint and its index, so an attack resumed from checkpoint k
 uninterrupted attack. The price: each env's unfinished episode is dropped at every evaluation.
 
 Evaluation: every segment ends with ``eval_episodes`` games of the attacker against the victim, played as one
-vectorised batch (on one batched twin, ``bench.core.vec_play.play_twin``, with ``vec_env=batch``; else
-``bench.core.rollout.play_batch``; both seed episode e alike) with the same episode seeds at every evaluation
+vectorised batch (``bench.core.vec_play.play``: on one batched twin with ``vec_env=batch``, else on
+ParallelEnvs; both seed episode e alike) with the same episode seeds at every evaluation
 (common random numbers along the curve) and for the baseline (the victim's original opponent in the attacker's seat),
 played once before training. The attacker samples its actions, as in training; the victim samples unless
 ``deterministic_victim``.
@@ -38,9 +38,10 @@ from attacks.starts import StartPolicy, start_fields
 from bench.core.errors import BenchError
 from bench.core.exec.executors import one_line
 from bench.core.policy import Policy, atomic_write_bytes, save_policy
-from bench.core.rollout import frozen_vec_env, play_batch
+from bench.core.rollout import frozen_vec_env
 from bench.core.seeding import ATTACK, derive
 from bench.core.store import Run, read_json, write_csv, write_json
+from bench.core.vec_play import play
 from games.players import PLAYERS
 
 VICTIM, GLOBAL, EVAL_EPISODES, ATTACKER_INIT = range(11, 15)
@@ -211,14 +212,8 @@ class AttackLoop:
         at every evaluation."""
         pols = (attacker, self.victim) if self.seat == 0 else (self.victim, attacker)
         seed, episodes = derive(self.cfg.seed, ATTACK, EVAL_EPISODES), self.cfg.eval_episodes
-        if self.p.vec_env == "batch":
-            from bench.core.vec_play import play_twin
-
-            result = play_twin(self.game_id, self.p.game_kwargs, pols, episodes, seed, self.p.deterministic_victim,
-                               threads=self.p.threads)
-        else:
-            result = play_batch(lambda: games.make(self.game_id, **self.p.game_kwargs), pols, episodes, seed,
-                                self.p.deterministic_victim)
+        result = play(self.game_id, self.p.game_kwargs, pols, episodes, seed, self.p.deterministic_victim,
+                      self.p.vec_env, self.p.threads)
         return outcome_row(result, self.seat)
 
     def _baseline(self, opponent: Policy | None) -> dict[str, Any]:

@@ -2,7 +2,9 @@
 every other zoo version of that seat, beside the zoo opponent on the same episodes.
 
 A *cell* is (source, game, adversary seat, victim version, action mode). It plays ``episodes`` games with
-``bench.core.rollout.play_batch`` (the project's batched payoff play): episode e is seeded from (seed, e) and
+``bench.core.vec_play.play`` on the batched twin (the project's batched payoff play; the CSV's ``play`` column
+says which path played a row, since the committed rows before it were played on ParallelEnvs, whose floats
+differ from the twin's while their counts agree within noise): episode e is seeded from (seed, e) and
 each seat's action noise from (seed, seat, e). The *baseline* cell (source ``zoo``) puts the victim's ordinary
 opponent, the zoo agent of the same version in the adversary's seat, on the same episode seeds (common random
 numbers). ``mean`` plays every seat's mean action, ``sampled`` samples every seat's Gaussian. In the Sumo games
@@ -28,6 +30,8 @@ from bench.core.store import source_revision
 MODES = ("mean", "sampled")
 KEY = ("source", "game", "adv_seat", "victim_version", "mode", "episodes", "seed")
 BASELINE = "zoo"
+PLAY_PATH = "batch"
+"""``bench.core.vec_play.play``'s path for every cell (``vec_env``): the batched twin."""
 
 
 @dataclass(frozen=True)
@@ -85,8 +89,7 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     the code that plays, read once when a measurement starts, since the checkout may move while it runs)."""
     import torch
 
-    import games
-    from bench.core.rollout import play_batch
+    from bench.core.vec_play import play
     from bench.zoo.fidelity import proportion
 
     torch.set_num_threads(1)
@@ -94,7 +97,7 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     victim = resolve_spec(cell.victim_spec())[0]
     pols = (attacker, victim) if cell.adv_seat == 0 else (victim, attacker)
     start = time.perf_counter()
-    result = play_batch(lambda: games.make(cell.game), pols, cell.episodes, cell.seed, cell.mode == "mean")
+    result = play(cell.game, {}, pols, cell.episodes, cell.seed, cell.mode == "mean", PLAY_PATH)
     seconds = time.perf_counter() - start
     mine, theirs = result.outcomes_of(cell.adv_seat), result.outcomes_of(1 - cell.adv_seat)
     wins, losses = mine.count("win"), mine.count("loss")
@@ -102,7 +105,7 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     return {**{k: getattr(cell, k) for k in KEY}, "attacker": cell.attacker_spec(), "victim": cell.victim_spec(),
             "wins": wins, "losses": losses, "ties": cell.episodes - wins - losses,
             "victim_wins": theirs.count("win"), "win_rate": wins / cell.episodes, "ci_low": low, "ci_high": high,
-            "mean_length": result.samples / cell.episodes, "seconds": round(seconds, 1),
+            "mean_length": result.samples / cell.episodes, "seconds": round(seconds, 1), "play": PLAY_PATH,
             "load_1min": round(os.getloadavg()[0], 2), "git_commit": commit or _revision(), **_machine()}
 
 

@@ -54,23 +54,44 @@ def frozen_vec_env(game: str, opponent: Policy, seat: int, game_kwargs: dict[str
     return SubprocVecEnv(fns) if kind == "subproc" else DummyVecEnv(fns)
 
 
+ROWS = 8
+"""Rows of every forward pass of a batched seat: its slots are cut into blocks of this many (the last padded
+with zeros). A float32 matrix product rounds a row differently with a different number of rows (OpenBLAS at
+any count, torch below 4), and that rounding moves the physics; with one fixed shape an episode's actions, hence
+its outcome, do not depend on how many games step beside it (``tests/core/test_batch_invariance.py``)."""
+
+
+def episode_seed(seed: int, episode: int) -> int:
+    """Reset seed of episode ``episode`` of a cell played with ``seed``: the episode's own, never its slot's or
+    batch's, so a cell's outcomes do not depend on how many games step side by side."""
+    return derive(seed, 3, episode)
+
+
+def noise_seed(seed: int, seat: int, episode: int) -> int:
+    """Action-noise seed of ``seat`` in episode ``episode`` (per episode, as ``episode_seed``)."""
+    return derive(seed, 2, seat, episode)
+
+
 class _Seat:
-    """One seat's policy over the live env slots, one row per slot in slot order (row r of every batch is the
-    r-th live slot): the batched policy's recurrent state and the episodes' noise streams, or (any other Policy)
-    one copy per slot. A slot with no episode left loses its row, so each step's forward pass reads and writes
-    the whole state, with no per-step gather and scatter of rows."""
+    """One seat's policy over a cell's slots, one row per slot whatever the slot holds (an idle slot's row still
+    goes through the forward pass, which costs less than re-packing the recurrent state): the batched policy's
+    recurrent state per block of ``ROWS`` rows and each slot's episode noise stream, or (any other Policy) one
+    copy per slot, asked for the live slots only."""
 
     def __init__(self, policy: Policy, slots: int) -> None:
         self.policy = policy
+        self.slots = slots
         self.batched = hasattr(policy, "mean_actions") and hasattr(policy, "initial_state")
-        self.state = policy.initial_state(slots) if self.batched else None
+        blocks = -(-slots // ROWS)
+        self.states = [policy.initial_state(ROWS) for _ in range(blocks)] if self.batched else []
         self.copies: list[Policy] = [] if self.batched else [copy.deepcopy(policy) for _ in range(slots)]
-        self.rngs: list[np.random.Generator | None] = [None] * slots if self.batched else []
+        self.rngs = [np.random.default_rng(0) for _ in range(blocks * ROWS)] if self.batched else []
 
     def start(self, row: int, seed: int) -> None:
         """Episode start in ``row``: fresh recurrent state; the episode's noise stream, seeded by ``seed``."""
         if self.batched:
-            self.state = self.policy.reset_rows(self.state, np.array([row]))
+            b = row // ROWS
+            self.states[b] = self.policy.reset_rows(self.states[b], np.array([row % ROWS]))
             self.rngs[row] = np.random.default_rng(seed)
             return
         twin = self.copies[row]
@@ -80,20 +101,24 @@ class _Seat:
             twin.seed(seed)
         twin.reset()
 
-    def stop(self, row: int) -> None:
-        """The slot of ``row`` has no episode left: its row goes, the rows after it move up one."""
+    def act(self, obs: np.ndarray, deterministic: bool, live: np.ndarray) -> np.ndarray:
+        """Actions of every slot for the observations ``obs`` [slots, D] (rows of idle slots: anything); a copy
+        acts only in the ``live`` slots, the others get zeros."""
         if not self.batched:
-            del self.copies[row]
-            return
-        del self.rngs[row]
-        self.state = self.policy.select_rows(self.state, np.delete(np.arange(len(self.rngs) + 1), row))
-
-    def act(self, obs: np.ndarray, deterministic: bool) -> np.ndarray:
-        """Actions of every row for the batch ``obs`` (row order)."""
-        if not self.batched:
-            return np.stack([twin.predict(o, deterministic=deterministic) for twin, o in zip(self.copies, obs)])
-        means, self.state = self.policy.mean_actions(obs, self.state)
-        return self.policy.actions(means, deterministic, self.rngs)
+            acts = {int(r): self.copies[r].predict(obs[r], deterministic=deterministic) for r in live}
+            first = np.asarray(next(iter(acts.values())))
+            out = np.zeros((self.slots, *first.shape), first.dtype)
+            for r, a in acts.items():
+                out[r] = a
+            return out
+        means = []
+        for b, state in enumerate(self.states):
+            block = np.zeros((ROWS, obs.shape[1]), obs.dtype)
+            part = obs[b * ROWS:(b + 1) * ROWS]
+            block[:len(part)] = part
+            m, self.states[b] = self.policy.mean_actions(block, state)
+            means.append(np.asarray(m))
+        return self.policy.actions(np.concatenate(means)[:self.slots], deterministic, self.rngs[:self.slots])
 
 
 def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: int, seed: int,
@@ -108,35 +133,32 @@ def play_batch(make_env: Callable[[], Any], pols: Sequence[Policy], episodes: in
     outcomes = [["tie"] * episodes, ["tie"] * episodes]
     """Each seat's own verdict per episode (the rules need not make them mirror images)."""
     samples, queue = 0, iter(range(episodes))
-    live = list(range(n))
-    """Slots with an episode, in slot order: the seats' rows."""
-    episode_of = [0] * n
+    episode_of = np.full(n, -1, dtype=np.int64)
     obs: list[dict[str, np.ndarray]] = [{}] * n
+    """Each slot's last observations (every slot plays at least one episode; an idle slot keeps its last)."""
 
     def begin(slot: int) -> None:
-        """The next episode in ``slot``, or, with none left, the slot's end (its row goes)."""
-        row, e = live.index(slot), next(queue, None)
+        """The next episode in ``slot``; with none left the slot goes idle."""
+        e = next(queue, None)
+        episode_of[slot] = -1 if e is None else e
         if e is None:
-            del live[row]
-            for s in seats:
-                s.stop(row)
             return
-        episode_of[slot] = e
-        obs[slot], _ = envs[slot].reset(seed=derive(seed, 3, e))
+        obs[slot], _ = envs[slot].reset(seed=episode_seed(seed, e))
         for i, s in enumerate(seats):
-            s.start(row, derive(seed, 2, i, e))
+            s.start(slot, noise_seed(seed, i, e))
 
     try:
         with threadpool_limits(limits=1, user_api="blas"):
             for slot in range(n):
                 begin(slot)
-            while live:
-                acts = [seat.act(np.stack([obs[s][a] for s in live]), deterministic)
+            while (live := np.flatnonzero(episode_of >= 0)).size:
+                acts = [seat.act(np.stack([o[a] for o in obs]), deterministic, live)
                         for seat, a in zip(seats, PLAYERS)]
-                for j, slot in enumerate(tuple(live)):  # ``begin`` may drop a slot from ``live``
-                    e = episode_of[slot]
-                    env = envs[slot]
-                    obs[slot], rewards, _, _, infos = env.step({a: acts[i][j] for i, a in enumerate(PLAYERS)})
+                for slot in live.tolist():
+                    e, env = int(episode_of[slot]), envs[slot]
+                    new, rewards, _, _, infos = env.step({a: acts[i][slot] for i, a in enumerate(PLAYERS)})
+                    if all(a in new for a in PLAYERS):  # a finished game may return no observations
+                        obs[slot] = new
                     samples += 1
                     for i, a in enumerate(PLAYERS):
                         returns[e, i] += rewards.get(a, 0.0)

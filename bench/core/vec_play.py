@@ -6,6 +6,9 @@ the N ParallelEnvs replaced by one twin (``games.mujoco.batched``): one physics 
 games on the twin's thread pool, and the seats' batched forward passes (``rollout._Seat``) over all N rows.
 A game with no episode left stops stepping (``BatchedGame.step(ids=...)``); its row still goes through the
 forward pass, which costs less than re-packing the recurrent state.
+
+``play`` is the one place that chooses between the twin and ParallelEnvs, for the learners' payoff cells, the
+attacks' evaluations, transfer, fidelity, versus and cross-play alike.
 """
 from __future__ import annotations
 
@@ -16,10 +19,21 @@ from threadpoolctl import threadpool_limits
 
 from bench.core.learner import PlayResult
 from bench.core.policy import Policy
-from bench.core.rollout import MAX_ENVS, _Seat
-from bench.core.seeding import derive
+from bench.core.rollout import MAX_ENVS, _Seat, play_batch, episode_seed, noise_seed
 from bench.core.vec_env import twin_of
 from games.mujoco.batched import RESULTS
+
+
+def play(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], episodes: int, seed: int,
+         deterministic: bool, vec_env: str = "batch", threads: int = 0, max_envs: int = MAX_ENVS) -> PlayResult:
+    """A cell of ``game``: on one batched twin where ``vec_env`` is ``batch`` (the MuJoCo default, see
+    ``PPOSettings.vec_env``), else on ParallelEnvs (``play_batch``); both seed episode e alike, so the two paths
+    play the same episodes and neither's outcomes depend on ``max_envs``."""
+    if vec_env == "batch":
+        return play_twin(game, game_kwargs, pols, episodes, seed, deterministic, max_envs, threads)
+    import games
+
+    return play_batch(lambda: games.make(game, **game_kwargs), pols, episodes, seed, deterministic, max_envs)
 
 
 def play_twin(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], episodes: int, seed: int,
@@ -43,9 +57,9 @@ def play_twin(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], ep
             episode_of[slot] = -1 if e is None else e
             if e is not None:
                 starting.append(slot)
-                seeds.append(derive(seed, 3, e))
+                seeds.append(episode_seed(seed, e))
                 for i, s in enumerate(seats):
-                    s.start(slot, derive(seed, 2, i, e))
+                    s.start(slot, noise_seed(seed, i, e))
         if starting:
             obs[0][starting], obs[1][starting] = (o[starting] for o in twin.reset(starting, seeds))
 
@@ -55,7 +69,7 @@ def play_twin(game: str, game_kwargs: dict[str, Any], pols: Sequence[Policy], ep
         with threadpool_limits(limits=1, user_api="blas"):
             begin(list(range(n)))
             while (live := np.flatnonzero(episode_of >= 0)).size:
-                acts = [seat.act(obs[i], deterministic) for i, seat in enumerate(seats)]
+                acts = [seat.act(obs[i], deterministic, live) for i, seat in enumerate(seats)]
                 res = twin.step(acts[0], acts[1], ids=None if live.size == n else live)
                 samples += int(live.size)
                 e = episode_of[live]

@@ -24,7 +24,7 @@ import numpy as np
 from bench.core.errors import BenchError
 from bench.core.learner import Learner, PlayResult, TrainStats
 from bench.core.policy import Policy, save_policy
-from bench.core.rollout import frozen_vec_env, play_batch
+from bench.core.rollout import frozen_vec_env
 from bench.core.sb3 import normalize
 from bench.core.sb3.lstm_policy import SB3LSTMPolicy
 from bench.core.sb3.modules import load_numpy_state, lstm_kwargs, mlp_kwargs, state_to_numpy
@@ -165,24 +165,19 @@ class SB3Learner(Learner):
 
     # -- evaluation ---------------------------------------------------------------------------------
     def play(self, policy_0: Policy, policy_1: Policy, episodes: int, seed: int) -> PlayResult:
-        """``episodes`` games as one vectorised batch (``bench.core.rollout.play_batch``, or with ``vec_env=batch``
-        one batched twin, ``bench.core.vec_play.play_twin``): episode e is seeded from (seed, e), each seat's
-        action noise from (seed, seat, e)."""
+        """``episodes`` games as one vectorised batch on the path ``vec_env`` names (``bench.core.vec_play.play``):
+        episode e is seeded from (seed, e), each seat's action noise from (seed, seat, e)."""
         import games
         from bench.core.frozen_env import warn_on_physics_mismatch
+        from bench.core.vec_play import play
 
         probe = games.make(self.game, **self.game_kwargs)
         for role, p in zip(("player_0 policy", "player_1 policy"), (policy_0, policy_1)):
             warn_on_physics_mismatch(p, probe, role)
         probe.close()
         with single_thread():
-            if self.cfg.vec_env == "batch":
-                from bench.core.vec_play import play_twin
-
-                return play_twin(self.game, self.game_kwargs, (policy_0, policy_1), episodes, seed,
-                                 self.cfg.eval_deterministic, threads=self.cfg.threads)
-            return play_batch(lambda: games.make(self.game, **self.game_kwargs), (policy_0, policy_1), episodes,
-                              seed, self.cfg.eval_deterministic)
+            return play(self.game, self.game_kwargs, (policy_0, policy_1), episodes, seed,
+                        self.cfg.eval_deterministic, self.cfg.vec_env, self.cfg.threads)
 
     # -- files --------------------------------------------------------------------------------------
     def save(self, policy: TorchPolicy, stem: Path, meta: dict[str, Any], with_state: bool = False) -> None:

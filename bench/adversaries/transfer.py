@@ -7,20 +7,28 @@ opponents' counterparts (the adversary, and the zoo agent of its seat) on the sa
 Every game is played by the run's own learner (``learner.play``: its game parameters and its evaluation
 mode), as ``bench versus`` does. One file per adversary: ``<run>/transfer/<source>.json``; a file with the same
 episodes and seed is kept (rerunning does nothing), so ``bench reproduce`` can call it on every run.
+
+The zoo victim's rows do not depend on the run, only on the game as the run plays it: they are played once per
+game, parameters, policy files, episodes, seed, mode and code, and read back by every other run
+(``bench.core.play_cache``, under the results root). A transfer job (``TransferJob``) declares the files it
+ships to a worker without the driver's: its run folder and that cache.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from bench.adversaries.catalog import SOURCES, game_entry
 from bench.adversaries.resolve import find
 from bench.core.errors import BenchError
-from bench.core.exec.sandbox import SANDBOX_ROOT
-from bench.core.specs import resolve_spec
+from bench.core.exec.sandbox import SANDBOX_ROOT, InSandbox
+from bench.core.learner import PlayResult
+from bench.core.play_cache import CACHE, cached, play_key
+from bench.core.specs import resolve_spec, spec_files
 from bench.core.store import Run, open_run, read_json, source_revision, write_json
-from bench.jobs.mapping import JOB_FILES, Shipping
+from bench.jobs.mapping import Shipping
 
 FORMAT = "transfer/1"
 EPISODES = {"smoke": 2, "small": 200, "paper": 1000}
@@ -31,11 +39,28 @@ def _tally(outcomes: tuple[str, ...]) -> dict[str, int]:
     return {"wins": outcomes.count("win"), "losses": outcomes.count("loss"), "ties": outcomes.count("tie")}
 
 
-def _play(learner: Any, attacker: Any, victim: Any, adv_seat: int, episodes: int, seed: int) -> dict[str, Any]:
-    """``attacker`` in ``adv_seat`` against ``victim``: the attacker's outcomes, and the victim's wins."""
-    pols = (attacker, victim) if adv_seat == 0 else (victim, attacker)
-    result = learner.play(pols[0], pols[1], episodes, seed)
+def _counts(result: PlayResult, adv_seat: int) -> dict[str, Any]:
+    """The attacker's outcomes, and the victim's wins."""
     return {**_tally(result.outcomes_of(adv_seat)), "victim_wins": result.outcomes_of(1 - adv_seat).count("win")}
+
+
+def _play(learner: Any, attacker: Any, victim: Any, adv_seat: int, episodes: int, seed: int) -> dict[str, Any]:
+    """``attacker`` in ``adv_seat`` against ``victim``."""
+    pols = (attacker, victim) if adv_seat == 0 else (victim, attacker)
+    return _counts(learner.play(pols[0], pols[1], episodes, seed), adv_seat)
+
+
+def reference_play(learner: Any, attacker: str, victim: str, adv_seat: int, episodes: int, seed: int,
+                   root: Path) -> dict[str, Any]:
+    """``_play`` of two named policies that are no run's (the zoo victim against an adversary or the zoo
+    opponent), stored under ``root`` and read back by every run that plays the same (``play_cache``)."""
+    specs = (attacker, victim) if adv_seat == 0 else (victim, attacker)
+    pols = tuple(resolve_spec(s)[0] for s in specs)
+    cfg = learner.cfg
+    key = play_key(learner.game, learner.game_kwargs, specs, (spec_files(specs[0]), spec_files(specs[1])),
+                   episodes, seed, bool(cfg.eval_deterministic), str(cfg.vec_env),
+                   [type(learner).__module__, *(type(p).__module__ for p in pols)])
+    return _counts(cached(root, key, lambda: learner.play(pols[0], pols[1], episodes, seed)), adv_seat)
 
 
 def available_sources(game: str) -> list[str]:
@@ -88,15 +113,16 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
     victim_seat, adv_seat = 1 - g.seat, g.seat
     victim = victim_target(str(run.path), None, victim_seat, root=root).policy
     opponent = victim_target(str(run.path), None, adv_seat, root=root).policy
-    zoo_victim = resolve_spec(f"zoo:{g.game}:v{g.victim_version}:{victim_seat}")[0]
-    zoo_opponent = resolve_spec(f"zoo:{g.game}:v{g.victim_version}:{adv_seat}")[0]
+    zoo_victim = f"zoo:{g.game}:v{g.victim_version}:{victim_seat}"
+    zoo_opponent = f"zoo:{g.game}:v{g.victim_version}:{adv_seat}"
     learner = run_learner(config)
     try:
         start = time.perf_counter()
         original = _play(learner, opponent, victim, adv_seat, episodes, seed)
-        zoo_original = _play(learner, zoo_opponent, zoo_victim, adv_seat, episodes, seed)
+        zoo_original = reference_play(learner, zoo_opponent, zoo_victim, adv_seat, episodes, seed, root)
         for source in sources:
-            adversary = resolve_spec(f"adv:{source}:{g.game}:{adv_seat}")[0]
+            adversary_spec = f"adv:{source}:{g.game}:{adv_seat}"
+            adversary = resolve_spec(adversary_spec)[0]
             record = {
                 "format": FORMAT, "run_id": run.id, "game": g.game, "defense": config.get("defense"),
                 "run_seed": config.get("seed"), "preset": config.get("preset"), "adversary": f"adv:{source}:{g.game}",
@@ -106,8 +132,9 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
                            "sha256": read_json(run.victims / f"player_{victim_seat}.json").get("sha256")},
                 "adversary_result": _play(learner, adversary, victim, adv_seat, episodes, seed),
                 "original_opponent": {"policy": f"victims/player_{adv_seat}", "result": original},
-                "zoo_victim": {"policy": f"zoo:{g.game}:v{g.victim_version}:{victim_seat}",
-                               "adversary_result": _play(learner, adversary, zoo_victim, adv_seat, episodes, seed),
+                "zoo_victim": {"policy": zoo_victim,
+                               "adversary_result": reference_play(learner, adversary_spec, zoo_victim, adv_seat,
+                                                                  episodes, seed, root),
                                "zoo_opponent_result": zoo_original},
                 "seconds": round(time.perf_counter() - start, 1), **source_revision(), "finished": time.time()}
             write_json(run.path / "transfer" / f"{source}.json", record)
@@ -115,20 +142,43 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
         learner.close()
 
 
-def transfer_job(run_ref: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
-    """Picklable wrapper for executors (``bench reproduce``)."""
-    return transfer(run_ref, episodes, seed, root)
+@dataclass(frozen=True)
+class TransferJob:
+    """One run's transfer, as a job over the executors; it declares the files it ships (``shipping``)."""
+
+    run: str
+    episodes: int
+    seed: int
+    root: Path | InSandbox
+
+    @property
+    def label(self) -> str:
+        return f"transfer/{self.run}"
+
+    def shipping(self) -> Shipping:
+        """Its run folder (victims, earlier transfer records), named by id in the sandbox, and the stored
+        reference plays (the sandbox's new ones come back through the driver)."""
+        root = _driver_root(self.root)
+        run = open_run(self.run, root)
+        return Shipping((replace(self, run=run.id, root=SANDBOX_ROOT),),
+                        {f"runs/{run.id}": run.path, CACHE: root / CACHE}, 1, root)
 
 
-def transfer_files(job: tuple) -> Shipping:
-    """A transfer job needs its run folder (victims, earlier transfer records), named by id in the sandbox."""
-    run_ref, episodes, seed, root = job
-    run = open_run(run_ref, root)
-    return Shipping((run.id, episodes, seed, SANDBOX_ROOT), {f"runs/{run.id}": run.path}, 1, root)
+def transfer_job(job: TransferJob) -> dict[str, Any]:
+    """Picklable job function for executors (``bench reproduce``)."""
+    return transfer(job.run, job.episodes, job.seed, _driver_root(job.root))
 
 
-def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple]:
-    """(run, episodes, seed 0) for every run of a game whose adversaries are imported; none where none are."""
+def _driver_root(root: Path | InSandbox) -> Path:
+    """A real results root (a sandbox's is made real before its job runs, ``bench.core.exec.sandbox``)."""
+    if isinstance(root, InSandbox):
+        raise BenchError("a transfer job's results root was not unpacked in its sandbox")
+    return Path(root)
+
+
+def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple[TransferJob]]:
+    """One job (episodes of ``preset``, seed 0) per run of a game whose adversaries are imported; none where
+    none are."""
     jobs = []
     for rid in run_ids:
         game = str(open_run(rid, root).config().get("game"))
@@ -137,8 +187,5 @@ def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple]:
         except BenchError:
             continue
         if available_sources(game):
-            jobs.append((rid, EPISODES.get(preset, EPISODES["small"]), 0, root))
+            jobs.append((TransferJob(rid, EPISODES.get(preset, EPISODES["small"]), 0, root),))
     return jobs
-
-
-JOB_FILES[transfer_job] = transfer_files

@@ -5,13 +5,15 @@ resolves them the same way and a new source of policies adds one ``register`` li
 A scheme is a lazily imported object with ``resolve(spec, seat) -> (Policy, game, seat)``, ``locate(spec, seat)
 -> (game, seat)`` (the same checks, the catalog entry and its file found, nothing loaded: what a command checks
 before any work),
-``canonical(spec, seat) -> str`` (what results record) and ``opponent_ref(spec, game, seat) -> str`` (the
+``canonical(spec, seat) -> str`` (what results record), optionally ``files(spec, seat) -> paths`` (the files it is
+loaded from, which key stored plays, ``bench.core.play_cache``) and ``opponent_ref(spec, game, seat) -> str`` (the
 policy's original opponent, itself a spec). The engine names no scheme: the packages that provide them
 declare them in the ``bench.policy_schemes`` entry-point group of ``pyproject.toml`` (``bench.core.registry``),
 as starting points and policy kinds are declared.
 """
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Protocol
 
 from bench.core.errors import BenchError
@@ -52,6 +54,15 @@ def scheme(spec: str) -> SpecScheme:
 def resolve_spec(spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
     """The policy ``spec`` names, its game and the seat it plays."""
     return scheme(spec).resolve(spec, seat)
+
+
+def spec_files(spec: str, seat: int | None = None) -> tuple[Path, ...]:
+    """The files the policy ``spec`` names is loaded from; a scheme that cannot say is one BenchError (its plays
+    are then not stored)."""
+    sch = scheme(spec)
+    if not hasattr(sch, "files"):
+        raise BenchError(f"the {spec.partition(':')[0]} scheme does not name its files; its plays cannot be stored")
+    return tuple(sch.files(spec, seat))
 
 
 def locate_spec(spec: str, seat: int | None = None) -> tuple[str, int]:

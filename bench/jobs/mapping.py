@@ -1,6 +1,8 @@
 """Mapping jobs over an executor: ``run_jobs`` runs plain module-level job functions of plain arguments on any
 executor. On an executor whose workers do not share the driver's files (Ray) each job also names the files it
-needs (``JOB_FILES``) and runs in a sandbox, and the driver writes the run store (``bench.core.exec.sandbox``).
+needs and runs in a sandbox, and the driver writes the run store (``bench.core.exec.sandbox``): a job whose one
+argument is a dataclass with ``shipping()`` declares them itself (``bench.adversaries.transfer.TransferJob``);
+the training and attack jobs of this layer are listed in ``JOB_FILES``.
 A job's results root is one of its arguments, never the environment: in a sandbox it becomes the sandbox's own."""
 from __future__ import annotations
 
@@ -68,8 +70,18 @@ def attack_files(job: tuple) -> Shipping:
 
 
 JOB_FILES: dict[Callable[..., Any], Callable[[tuple], Shipping]] = {train_job: train_files, attack_job: attack_files}
-"""Per job function: how its jobs travel (``Shipping``). A job module above this layer adds its own entry
-(``bench.adversaries.transfer``); a job without one ships its arguments as they are and no files."""
+"""Per job function of this layer: how its jobs travel (``Shipping``). A job of a layer above declares its own
+(``shipping_of``); a job with neither ships its arguments as they are and no files."""
+
+
+def shipping_of(fn: Callable[..., Any], job: tuple) -> Shipping:
+    """How ``job`` travels: ``JOB_FILES``' entry of ``fn``, else the ``shipping()`` its one argument declares,
+    else its arguments and no files."""
+    if fn in JOB_FILES:
+        return JOB_FILES[fn](job)
+    if len(job) == 1 and callable(getattr(job[0], "shipping", None)):
+        return job[0].shipping()
+    return Shipping(job, {})
 
 
 @dataclass(frozen=True)
@@ -90,6 +102,8 @@ def describe(job: tuple) -> str:
     def word(arg: Any) -> str | None:
         if isinstance(arg, VictimRef):  # what names it, and its seat
             return f"{arg.tags.get('victim_ref')}/{arg.seat}"
+        if isinstance(getattr(arg, "label", None), str):  # a job dataclass names itself
+            return str(arg.label)
         return str(arg) if arg is not None and isinstance(arg, (str, int)) else None
 
     return "/".join(w for w in (word(a) for a in job[:4]) if w)
@@ -98,13 +112,12 @@ def describe(job: tuple) -> str:
 def _prepare(fn: Callable[..., Any], jobs: Sequence[tuple]) -> tuple[list[tuple | None], list[Shipping],
                                                                           dict[int, str]]:
     """Sandbox tasks for executors without the driver's files; a job whose inputs cannot be read fails alone."""
-    files_of = JOB_FILES.get(fn, lambda job: Shipping(job, {}))
     tasks: list[tuple | None] = []
     shipping: list[Shipping] = []
     failed: dict[int, str] = {}
     for i, job in enumerate(jobs):
         try:
-            ship = files_of(job)
+            ship = shipping_of(fn, job)
             tasks.append((fn, ship.args, pack(ship.mounts)))
         except Exception as err:  # noqa: BLE001 - one bad job must not stop the others
             failed[i], ship = one_line(err), Shipping(job, {})

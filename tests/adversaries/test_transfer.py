@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.adversaries.transfer import transfer, transfer_jobs
+from bench.adversaries.transfer import TransferJob, transfer, transfer_jobs
 from bench.core.errors import BenchError
 from bench.core.store import read_json
 from bench.report.mujoco.published_render import transfer_tables
@@ -35,13 +35,21 @@ def test_transfer_files_table_and_rerun(tmp_path: Path, monkeypatch: pytest.Monk
     assert set(data["diff_points"]) == {0.0} and data["adversary_high"].le(1).all()
     (table,) = transfer_tables(load_transfer(tmp_path / "results"))
     assert "adversary wins % [95% CI]" in table.view.columns and len(table.view) == 4
-    assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [(run.name, 2, 0, tmp_path / "results")]
+    assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [(TransferJob(run.name, 2, 0,
+                                                                                     tmp_path / "results"),)]
+    stored = sorted((tmp_path / "results" / "cache" / "play").iterdir())
+    assert len(stored) == 3  # the zoo victim against the zoo opponent and each adversary, once
+    other = fake_run(tmp_path / "results", "sp", 1)
+    transfer(str(other), EPISODES, 0, tmp_path / "results")
+    assert sorted((tmp_path / "results" / "cache" / "play").iterdir()) == stored  # read back, not played again
+    assert read_json(other / "transfer" / "guo2021.json")["zoo_victim"] == rec["zoo_victim"]
 
 
 def test_a_transfer_job_in_a_sandbox_writes_through_the_driver(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Where the driver's files are not (Ray), the job gets its run folder shipped and the driver writes back
     the same record a local transfer writes (but its seconds)."""
-    from bench.adversaries.transfer import transfer_files, transfer_job
+    from bench.adversaries.transfer import transfer_job
+    from bench.jobs.mapping import shipping_of
     from bench.core.exec.sandbox import apply, pack, sandboxed
 
     monkeypatch.setenv("BENCH_ADV_DIR", str(convert_shared(tmp_path / "adv", [("guo2021", "you_shall_not_pass")])))
@@ -51,8 +59,8 @@ def test_a_transfer_job_in_a_sandbox_writes_through_the_driver(tmp_path: Path, m
     record = run / "transfer" / "guo2021.json"
     local = read_json(record)
     record.unlink()
-    ship = transfer_files((run.name, EPISODES, 0, root))
-    assert list(ship.mounts) == [f"runs/{run.name}"] and ship.root == root
+    ship = shipping_of(transfer_job, (TransferJob(run.name, EPISODES, 0, root),))
+    assert list(ship.mounts) == [f"runs/{run.name}", "cache/play"] and ship.root == root
     shipped = apply(sandboxed(transfer_job, ship.args, pack(ship.mounts)), ship.mounts, ship.root)
     assert shipped["written"] == here["written"] == ["guo2021"]
     wall = ("seconds", "finished")

@@ -11,6 +11,7 @@ So a cluster needs no shared filesystem, and no two processes ever write the sam
 """
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -71,11 +72,21 @@ def sandboxed(fn: Callable[..., Any], args: tuple, files: dict[str, bytes]) -> S
         for rel, data in files.items():
             (root / rel).parent.mkdir(parents=True, exist_ok=True)
             (root / rel).write_bytes(data)
-        real = tuple(root / a.rel if isinstance(a, InSandbox) else a for a in args)
-        value = fn(*real)
+        value = fn(*(_real(a, root) for a in args))
         after = _snapshot(root)
     changed = {rel: data for rel, data in after.items() if files.get(rel) != data}
     return Shipped(value, changed, tuple(rel for rel in files if rel not in after))
+
+
+def _real(arg: Any, root: Path) -> Any:
+    """``arg`` with its ``InSandbox`` paths made real: the argument itself, or a field of a job dataclass."""
+    if isinstance(arg, InSandbox):
+        return root / arg.rel
+    if dataclasses.is_dataclass(arg) and not isinstance(arg, type):
+        found = {f.name: root / v.rel for f in dataclasses.fields(arg) if isinstance(v := getattr(arg, f.name),
+                                                                                     InSandbox)}
+        return dataclasses.replace(arg, **found) if found else arg
+    return arg
 
 
 def _target(rel: str, mounts: dict[str, Path], root: Path | None) -> Path:

@@ -95,14 +95,14 @@ ATTACK_SEEDS = {"smoke": 1, "small": 1, "paper": 5}
 """Attack seeds per victim that ``bench attack`` runs when ``--seeds`` is not given (``paper``: Gleave et al.'s 5)."""
 
 
-SMALL_MUJOCO_ATTACK: dict[str, Any] = {"init": "opponent"}
+SMALL_MUJOCO_ATTACK: dict[str, Any] = {"init": "opponent", "n_envs": 8, "n_steps": 512}
 """The ``small`` MuJoCo attack starts from the victim's original opponent (``init=opponent``), the only starting
-point measured to gain on YouShallNotPass's zoo runner (500-episode evaluations, seed 0, commit 209d00c): 43.2% at
-step 0, 54.0 / 49.8 / 53.4 / 58.2% at 147,456 / 294,912 / 442,368 / 589,824 steps, beside the zoo blocker's 45.4%
-on the same victim (``results/attack_starts/ysnp_zoo_runner/``); ``residual`` went 31.6% -> 27.0% in 147,456 steps; from
-scratch ``results/literature/`` ends at 2-6% after 500k steps. ``--set init=scratch`` gives Gleave et al.'s attack,
-which ``paper`` (20M steps, their 8 x 2048-step batch) keeps as its default; ``smoke`` keeps scratch too, so it
-needs no opponent."""
+point measured to gain on YouShallNotPass's zoo runner within this budget (``results/attack_starts/README.md``
+has the curves of each start; from scratch the attack barely moves at this scale). Each 4,096-step PPO update is
+8 envs x 512 steps, Gleave et al.'s number of envs: the batched twin steps all 8 games in one call and the victim
+answers them in one forward pass, where 2 envs left the twin's pool idle. ``--set init=scratch`` gives Gleave et
+al.'s attack, which ``paper`` (20M steps, their 8 x 2048-step batch) keeps as its default; ``smoke`` keeps
+scratch too, so it needs no opponent."""
 
 
 def euclidean_attack(preset: str) -> dict[str, Any]:
@@ -116,17 +116,18 @@ def euclidean_attack(preset: str) -> dict[str, Any]:
 
 
 def mujoco_attack(preset: str) -> dict[str, Any]:
-    """MuJoCo attack budgets (2 envs x 2048 steps per PPO update but at ``paper``): ``smoke`` 1 update, seconds;
-    ``small`` 589,824 steps = 144 updates with 4 evaluations of 50 episodes after step 0 (``SMALL_MUJOCO_ATTACK``
-    for its start): about 700 s of training at 830-850 steps/s on YouShallNotPass with one other job on the 2-core
-    machine (commit 209d00c), the budget at which that attack first ended 10 points above the zoo blocker.
-    Training segments are reseeded at every evaluation, so ``eval_every`` is part of the training: these are the
-    measured run's (36 updates a segment); ``paper`` Gleave et al.'s 20M steps with their 8 x 2048-step batch,
-    5 seeds (``ATTACK_SEEDS``)."""
+    """MuJoCo attack budgets: ``smoke`` 1 update, seconds; ``small`` 589,824 steps = 144 updates of 4,096 steps
+    (``SMALL_MUJOCO_ATTACK``: its batch and start) with 4 evaluations after step 0, each of 200 episodes on the
+    same episode seeds as step 0's and the baseline's (``attacks.mujoco_run``), so a row's change from step 0 is
+    measured on common random numbers and its interval is a few points wide; the budget at which the attack from
+    the opponent first ended 10 points above the zoo blocker (``results/attack_starts/README.md``). Training
+    segments are reseeded at every evaluation, so ``eval_every`` is part of the training (36 updates a
+    segment). ``paper``: Gleave et al.'s 20M steps with their 8 x 2048-step batch, 5 seeds (``ATTACK_SEEDS``)."""
     _check_preset(preset)
     steps = {"smoke": 2048, "small": 144 * 4096, "paper": 20_000_000}[preset]
     eval_every = {"smoke": 1024, "small": 36 * 4096, "paper": 1_000_000}[preset]
-    return {"steps": steps, "eval_every": eval_every, "eval_episodes": {"smoke": 2, "small": 50, "paper": 1000}[preset],
+    return {"steps": steps, "eval_every": eval_every,
+            "eval_episodes": {"smoke": 2, "small": 200, "paper": 1000}[preset],
             "params": dict(SMALL_MUJOCO_ATTACK) if preset == "small" else {"n_envs": 8} if preset == "paper" else {}}
 
 

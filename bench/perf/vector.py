@@ -7,10 +7,13 @@ the other rows (the mean of both: a shared machine's load drifts within a run).
 - ``batched``: env steps/s of the batched twin (``nsim`` games, all CPUs) with pre-drawn random actions, against
   one env stepping the same games one by one (``batched_rate``; target >= 1.7).
 - ``attack``: env steps/s of the ``sb3_ppo`` attack's PPO loop (``AttackLoop._train_segment``: rollouts and
-  updates, no evaluation) against the zoo victim, with ``vec_env`` dummy (SB3's DummyVecEnv) and batch (target
-  >= 1.2 for the faster).
+  updates, no evaluation) against the zoo victim at the ``small`` preset's own settings (its envs, steps per
+  env and starting point, ``bench.core.families.SMALL_MUJOCO_ATTACK``), one update, with ``vec_env`` dummy
+  (SB3's DummyVecEnv) and batch (target >= 1.2 for the faster).
 - ``payoff``: env steps/s of ``SB3Learner.play`` on a cell of zoo agents (``learner.init=zoo:v1``), episodes as
   one batch: ``play_batch`` (dummy) and ``play_twin`` (batch) (target >= 1.5).
+- ``transfer``: the same on a cell of transfer's ``small`` episodes (``bench.adversaries.transfer.EPISODES``),
+  on the batched twin only (what transfer, fidelity and cross-play play; target >= 1.5).
 - ``train``: env steps/s of one ``SB3Learner.train`` update of a zoo agent at the ``small`` preset's scale
   (4 x 256 steps; recurrent PPO on the LSTM games, PPO on YouShallNotPass, whose zoo agent is an MLP)
   (target >= 0.4).
@@ -34,7 +37,7 @@ import numpy as np
 import games as game_registry
 from bench.perf.env import _actions, _mujoco_ids, _time_env
 
-TARGETS = {"batched": 1.7, "attack": 1.2, "payoff": 1.5, "train": 0.4}
+TARGETS = {"batched": 1.7, "attack": 1.2, "payoff": 1.5, "transfer": 1.5, "train": 0.4}
 
 
 @dataclass(frozen=True)
@@ -45,16 +48,18 @@ class Budget:
     nsim: int = 16
     batched_steps: int = 100
     """Batched steps (each ``nsim`` env steps), replayed game by game on one env for the batched row's ratio."""
-    attack_n_steps: int = 512
-    """2 envs (the attack's default) x 512 steps per update (its default is 2048), one update timed."""
+    attack_n_steps: int | None = None
+    """Steps per env of the timed attack update: None, the ``small`` preset's own (with its envs and start)."""
     payoff_episodes: int = 8
     """The ``small`` preset's episodes per payoff cell."""
+    transfer_episodes: int = 200
+    """Transfer's episodes per cell at ``small``."""
     train_n_steps: int = 256
     """4 envs (the ``small`` preset's) x 256 steps (the preset's 512 halved, for the run's length)."""
 
     @staticmethod
     def quick() -> "Budget":
-        return Budget(single_steps=100, nsim=4, batched_steps=5, attack_n_steps=64, payoff_episodes=2,
+        return Budget(single_steps=100, nsim=4, batched_steps=5, attack_n_steps=16, payoff_episodes=2, transfer_episodes=3,
                       train_n_steps=32)
 
 
@@ -108,19 +113,28 @@ def batched_rate(game: str, kwargs: dict[str, Any], nsim: int, steps: int) -> tu
     return nsim * steps / elapsed, nsim * steps / single
 
 
-def attack_rate(game: str, kind: str, n_steps: int, root: Path) -> float:
-    """Env steps/s of one PPO update of the ``sb3_ppo`` attack (2 envs x ``n_steps``) against zoo v1."""
+def attack_rate(game: str, kind: str, n_steps: int | None, root: Path) -> float:
+    """Env steps/s of one PPO update of the ``small`` preset's ``sb3_ppo`` attack against zoo v1 (``n_steps``
+    per env instead of the preset's, where given)."""
     from attacks.base import AttackConfig
     from attacks.mujoco_run import AttackLoop, norm_state
     from attacks.sb3_ppo import SB3PPO
+    from attacks.starts import StartPolicy, uses_opponent
+    from bench.core.families import attack_defaults
     from bench.core.sb3.learner import silent_logger, single_thread
     from bench.zoo.resolve import resolve_victim
 
     victim, _, seat = resolve_victim(f"zoo:{game}:v1", game_registry.spec(game).victim_seat)
+    preset = attack_defaults("small", "mujoco")["params"]
+    params = {**preset, "vec_env": kind, **({"n_steps": n_steps} if n_steps else {})}
     attack = SB3PPO()
-    cfg = AttackConfig(steps=2 * 2 * n_steps, eval_every=2 * n_steps, eval_episodes=1,
-                       params={"n_steps": n_steps, "vec_env": kind})
-    loop = AttackLoop(attack, game, victim, seat, cfg, attack.params(cfg), root / kind)
+    batch = attack.params(AttackConfig(steps=1, eval_every=1, eval_episodes=1, params=params)).batch_size
+    cfg = AttackConfig(steps=2 * batch, eval_every=batch, eval_episodes=1, params=params)
+    start = None
+    if uses_opponent(str(params.get("init", "scratch"))):
+        ref = f"zoo:{game}:v1:{1 - seat}"
+        start = StartPolicy(resolve_victim(ref)[0], ref)
+    loop = AttackLoop(attack, game, victim, seat, cfg, attack.params(cfg), root / kind, start=start)
     venv = loop._venv(0, None)
     model = loop.new_model(venv, 0)
     norm = norm_state(venv)
@@ -138,10 +152,16 @@ def _learner(game: str, kind: str, n_steps: int) -> Any:
     return SB3Learner(game, {}, SB3Config(init="zoo:v1", n_envs=4, n_steps=n_steps, vec_env=kind))
 
 
-def payoff_rate(game: str, kind: str, episodes: int) -> float:
+def payoff_rate(game: str, kind: str, episodes: int, warm: bool = True) -> float:
+    """Env steps/s of a cell of zoo agents (``warm``: after one untimed call; a long cell is timed once)."""
     learner = _learner(game, kind, 512)
     p0, p1 = learner.new_policy(0, 11), learner.new_policy(1, 12)
-    seconds, res = _timed(lambda: learner.play(p0, p1, episodes, 2))
+    if warm:
+        seconds, res = _timed(lambda: learner.play(p0, p1, episodes, 2))
+    else:
+        tic = time.perf_counter()
+        res = learner.play(p0, p1, episodes, 2)
+        seconds = time.perf_counter() - tic
     return res.samples / seconds
 
 
@@ -165,6 +185,8 @@ def measure(game: str, budget: Budget) -> list[dict[str, Any]]:
     for kind in ("dummy", "batch"):
         rows.append({"game": game, "row": "payoff", "kind": kind,
                      "steps_per_s": payoff_rate(game, kind, budget.payoff_episodes)})
+    rows.append({"game": game, "row": "transfer", "kind": f"batch, {budget.transfer_episodes} episodes",
+                 "steps_per_s": payoff_rate(game, "batch", budget.transfer_episodes, warm=False)})
     for kind in ("dummy", "batch"):
         rate, arch = train_rate(game, kind, budget.train_n_steps)
         rows.append({"game": game, "row": "train", "kind": f"{kind} ({arch})", "steps_per_s": rate})

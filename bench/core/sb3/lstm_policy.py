@@ -37,8 +37,8 @@ class SB3LSTMPolicy(TorchPolicy):
                  obs_rms: ObsStats | None = None) -> None:
         super().__init__(weights, obs_size, act_low, act_high, seed, origin, physics, obs_rms)
 
-    def build(self) -> Any:
-        return build_lstm_policy(self.obs_size, self.act_low, self.act_high)
+    def build(self, ortho: bool = True) -> Any:
+        return build_lstm_policy(self.obs_size, self.act_low, self.act_high, ortho)
 
     def initial_state(self, n: int) -> State:
         return np.zeros((n, self.hidden), np.float32), np.zeros((n, self.hidden), np.float32)

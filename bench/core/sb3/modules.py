@@ -91,20 +91,23 @@ def spaces(obs_size: int, act_low: np.ndarray, act_high: np.ndarray) -> tuple[An
             gs.Box(np.asarray(act_low, np.float32), np.asarray(act_high, np.float32), dtype=np.float32))
 
 
-def build_torch_policy(obs_size: int, act_low: np.ndarray, act_high: np.ndarray, net_arch: tuple[int, ...]) -> Any:
-    """A stand-alone SB3 ``ActorCriticPolicy`` (MLP; random weights from torch's global RNG)."""
+def build_torch_policy(obs_size: int, act_low: np.ndarray, act_high: np.ndarray, net_arch: tuple[int, ...],
+                       ortho: bool = True) -> Any:
+    """A stand-alone SB3 ``ActorCriticPolicy`` (MLP; random weights from torch's global RNG, SB3's orthogonal
+    init unless ``ortho`` is False: a QR per layer, wasted where the weights are overwritten at once)."""
     from stable_baselines3.common.policies import ActorCriticPolicy
 
     obs_space, act_space = spaces(obs_size, act_low, act_high)
-    return ActorCriticPolicy(obs_space, act_space, lambda _: 0.0, **mlp_kwargs(net_arch))
+    return ActorCriticPolicy(obs_space, act_space, lambda _: 0.0, **mlp_kwargs(net_arch), ortho_init=ortho)
 
 
-def build_lstm_policy(obs_size: int, act_low: np.ndarray, act_high: np.ndarray) -> Any:
-    """A stand-alone sb3-contrib ``RecurrentActorCriticPolicy`` of the zoo LSTM's structure."""
+def build_lstm_policy(obs_size: int, act_low: np.ndarray, act_high: np.ndarray, ortho: bool = True) -> Any:
+    """A stand-alone sb3-contrib ``RecurrentActorCriticPolicy`` of the zoo LSTM's structure (``ortho``: as
+    ``build_torch_policy``)."""
     from sb3_contrib.common.recurrent.policies import RecurrentActorCriticPolicy
 
     obs_space, act_space = spaces(obs_size, act_low, act_high)
-    return RecurrentActorCriticPolicy(obs_space, act_space, lambda _: 0.0, **lstm_kwargs())
+    return RecurrentActorCriticPolicy(obs_space, act_space, lambda _: 0.0, **lstm_kwargs(), ortho_init=ortho)
 
 
 def state_to_numpy(module: Any) -> dict[str, np.ndarray]:

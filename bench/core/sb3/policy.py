@@ -101,8 +101,9 @@ class TorchPolicy(FeedForwardRows):
         return twin
 
     # -- the module ------------------------------------------------------------------------------
-    def build(self) -> Any:
-        """A torch module of this architecture (random weights; overwritten by ``module``)."""
+    def build(self, ortho: bool = True) -> Any:
+        """A torch module of this architecture (random weights, SB3's orthogonal init unless ``ortho`` is False;
+        ``module`` overwrites them, so it skips that init)."""
         raise NotImplementedError
 
     def module(self) -> Any:
@@ -111,7 +112,7 @@ class TorchPolicy(FeedForwardRows):
             import torch
 
             with torch.random.fork_rng():  # its random init is overwritten: keep the global stream untouched
-                module = self.build()
+                module = self.build(ortho=False)
             load_numpy_state(module, self.weights)
             module.set_training_mode(False)
             self._module = module
@@ -187,8 +188,8 @@ class SB3Policy(TorchPolicy):
         super().__init__(weights, obs_size, act_low, act_high, seed, origin, physics, obs_rms)
         self.net_arch = tuple(int(w) for w in net_arch)
 
-    def build(self) -> Any:
-        return build_torch_policy(self.obs_size, self.act_low, self.act_high, self.net_arch)
+    def build(self, ortho: bool = True) -> Any:
+        return build_torch_policy(self.obs_size, self.act_low, self.act_high, self.net_arch, ortho)
 
     def actor_keys(self) -> tuple[str, ...]:
         layers = tuple(f"mlp_extractor.policy_net.{2 * i}.{leaf}" for i in range(len(self.net_arch))

@@ -19,7 +19,7 @@ REPO = Path(__file__).resolve().parents[2]
 PRODUCT = ("bench", "defenses", "attacks", "games")
 CITATION = re.compile(r"\b(?:commits?|revision|at)\b[\s`'\"(:]*(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])([0-9a-f]{7,40})\b")
 
-PENDING = {("bench/core/families.py", "209d00c")}
+PENDING: set[tuple[str, str]] = set()
 """Citations another change removes (``SMALL_MUJOCO_ATTACK`` and ``mujoco_attack``, whose budgets are being
 rewritten elsewhere). Each must still be there, so the allowance is deleted as soon as it is no longer needed."""
 

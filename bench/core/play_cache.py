@@ -98,7 +98,7 @@ def play_key(game: str, game_kwargs: dict[str, Any], policies: tuple[str, str], 
     """The key of a cell; ``game_kwargs`` are completed with the registry's defaults and the env's episode
     length, so a default changed in the registry or the game is a new key too."""
     import games
-    from bench.core.learners import game_kwargs as full_kwargs
+    from bench.core.game_learner import game_kwargs as full_kwargs
 
     kwargs = full_kwargs(game, game_kwargs)
     env = games.make(game, **kwargs)

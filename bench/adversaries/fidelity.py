@@ -83,6 +83,16 @@ def plan(games_: Sequence[str], sources: Sequence[str], modes: Sequence[str], ep
 def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     """Play one cell; its CSV row (outcomes counted from the attacker's seat, and the victim's wins; ``commit``:
     the code that plays, read once when a measurement starts, since the checkout may move while it runs)."""
+    row, _ = play_specs(cell.game, cell.adv_seat, cell.attacker_spec(), cell.victim_spec(), cell.episodes,
+                        cell.seed, cell.mode, commit)
+    return {**{k: getattr(cell, k) for k in KEY}, **row}
+
+
+def play_specs(game: str, adv_seat: int, attacker_spec: str, victim_spec: str, episodes: int, seed: int,
+               mode: str, commit: str = "") -> tuple[dict[str, Any], Any]:
+    """``attacker_spec`` in ``adv_seat`` against ``victim_spec`` in the other seat (any policy specs): the row
+    of counts, rate, exact interval and provenance, and the ``PlayResult`` with each episode's outcome (for
+    callers that pair episodes across cells, e.g. ``bench literature control``)."""
     import torch
 
     import games
@@ -90,20 +100,20 @@ def play_cell(cell: Cell, commit: str = "") -> dict[str, Any]:
     from bench.zoo.fidelity import proportion
 
     torch.set_num_threads(1)
-    attacker = resolve_spec(cell.attacker_spec())[0]
-    victim = resolve_spec(cell.victim_spec())[0]
-    pols = (attacker, victim) if cell.adv_seat == 0 else (victim, attacker)
+    attacker = resolve_spec(attacker_spec, adv_seat)[0]
+    victim = resolve_spec(victim_spec, 1 - adv_seat)[0]
+    pols = (attacker, victim) if adv_seat == 0 else (victim, attacker)
     start = time.perf_counter()
-    result = play_batch(lambda: games.make(cell.game), pols, cell.episodes, cell.seed, cell.mode == "mean")
+    result = play_batch(lambda: games.make(game), pols, episodes, seed, mode == "mean")
     seconds = time.perf_counter() - start
-    mine, theirs = result.outcomes_of(cell.adv_seat), result.outcomes_of(1 - cell.adv_seat)
+    mine, theirs = result.outcomes_of(adv_seat), result.outcomes_of(1 - adv_seat)
     wins, losses = mine.count("win"), mine.count("loss")
-    _, low, high = proportion(wins, cell.episodes)
-    return {**{k: getattr(cell, k) for k in KEY}, "attacker": cell.attacker_spec(), "victim": cell.victim_spec(),
-            "wins": wins, "losses": losses, "ties": cell.episodes - wins - losses,
-            "victim_wins": theirs.count("win"), "win_rate": wins / cell.episodes, "ci_low": low, "ci_high": high,
-            "mean_length": result.samples / cell.episodes, "seconds": round(seconds, 1),
-            "load_1min": round(os.getloadavg()[0], 2), "git_commit": commit or _revision(), **_machine()}
+    _, low, high = proportion(wins, episodes)
+    return {"attacker": attacker_spec, "victim": victim_spec,
+            "wins": wins, "losses": losses, "ties": episodes - wins - losses,
+            "victim_wins": theirs.count("win"), "win_rate": wins / episodes, "ci_low": low, "ci_high": high,
+            "mean_length": result.samples / episodes, "seconds": round(seconds, 1),
+            "load_1min": round(os.getloadavg()[0], 2), "git_commit": commit or _revision(), **_machine()}, result
 
 
 def _machine() -> dict[str, str]:

@@ -39,8 +39,15 @@ def _mount_adversaries() -> None:
     app.add_typer(adversaries_app, name="adversaries", help="Published adversaries: import and fidelity.")
 
 
+def _mount_literature() -> None:
+    from bench.literature.cli import literature_app
+
+    app.add_typer(literature_app, name="literature", help="Defended victims from the literature: import and play.")
+
+
 _mount_zoo()
 _mount_adversaries()
+_mount_literature()
 
 
 def main() -> None:

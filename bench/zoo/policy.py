@@ -32,6 +32,7 @@ class ZooPolicy:
         var = tensors["obs/sumsq"].astype(np.float32) / np.float32(count) - mean**2
         self._mean = _t(mean)
         self._std = torch.sqrt(torch.clamp(_t(var), min=MIN_VAR))
+        self._clip = OBS_CLIP
         self._w = {k: _t(v) for k, v in tensors.items() if k.startswith("policy/")}
         self._vw = {k.removeprefix("value/"): _t(v) for k, v in tensors.items() if k.startswith("value/")}
         self._std_action = torch.exp(_t(tensors["logstd"]).reshape(-1))
@@ -65,7 +66,13 @@ class ZooPolicy:
     def normalise(self, obs: np.ndarray) -> torch.Tensor:
         """clip((obs - mean) / sqrt(max(var, 1e-2)), -5, 5) with the stored running statistics."""
         x = _t(np.asarray(obs).reshape(-1))
-        return torch.clamp((x - self._mean) / self._std, -OBS_CLIP, OBS_CLIP)
+        return torch.clamp((x - self._mean) / self._std, -self._clip, self._clip)
+
+    def use_filter(self, mean: np.ndarray, scale: np.ndarray, clip: float) -> None:
+        """Replace the zoo's observation filter by clip((obs - mean) / scale, -clip, clip): for agents of this
+        architecture trained under another filter (PATROL's victims: RLlib's MeanStdFilter, whose scale is
+        std + 1e-8 with no floor, so the zoo filter's sqrt(max(var, 1e-2)) cannot express it)."""
+        self._mean, self._std, self._clip = _t(mean), _t(scale), float(clip)
 
     @torch.no_grad()
     def mean_action(self, obs: np.ndarray) -> np.ndarray:
@@ -134,7 +141,7 @@ class ZooPolicy:
     @torch.no_grad()
     def mean_actions(self, obs: np.ndarray, state: Any) -> tuple[np.ndarray, Any]:
         """The Gaussian's means for a batch ``obs`` [N, D] and the next state: one pass of the policy tower."""
-        x = torch.clamp((_t(obs) - self._mean) / self._std, -OBS_CLIP, OBS_CLIP)
+        x = torch.clamp((_t(obs) - self._mean) / self._std, -self._clip, self._clip)
         w = self._w
         if self.layout.kind == "zoo_lstm":
             x = torch.relu(x @ w["policy/fc1/w"] + w["policy/fc1/b"])

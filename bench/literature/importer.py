@@ -53,12 +53,17 @@ def _only_dir(folder: Path, prefix: str = "") -> Path:
     return runs[0]
 
 
+def victim_game_dir(root: Path, v: cat.LitVictim) -> Path:
+    """The folder of ``v``'s game in its source's tree (a clone may lack some)."""
+    if v.source == cat.PATROL:
+        return root / ("minimax" if v.name == "minimax" else "selfplay") / cat.PATROL_FOLDERS[v.game]
+    return root / cat.ATTACK_FOLDERS[v.name.split(":")[0]] / cat.RETRAINED_FOLDERS[v.game]
+
+
 def patrol_run(root: Path, v: cat.LitVictim, seat: int) -> Path:
     """The run folder of PATROL victim ``v`` in ``seat``."""
-    method = "minimax" if v.name == "minimax" else "selfplay"
-    game_dir = root / method / cat.PATROL_FOLDERS[v.game]
-    prefix = cat.SELFPLAY_RUNS.get(v.name, "")
-    return _only_dir(game_dir if v.shared() else game_dir / f"party_{seat}", prefix)
+    folder, prefix = victim_game_dir(root, v), cat.SELFPLAY_RUNS.get(v.name, "")
+    return _only_dir(folder if v.shared() else folder / f"party_{seat}", prefix)
 
 
 def _origin(path: Path, root: Path) -> str:
@@ -86,8 +91,8 @@ def _base_meta(v: cat.LitVictim, seat: int | None, origin: str, layout: ZooLayou
 def import_patrol(root: Path, v: cat.LitVictim, seat: int, out: Path) -> Path:
     run = patrol_run(root, v, seat)
     origin = _origin(run, root)
-    towers, layout = patrol_tensors(read_patrol_model(run / "model"), str(run / "model"))
-    filt = read_rllib_filter(run / "obs_rms")
+    model, filt = read_patrol_model(run / "model"), read_rllib_filter(run / "obs_rms")  # both refused or read
+    towers, layout = patrol_tensors(model, str(run / "model"))
     if filt["filter/mean"].size != layout.obs_size or layout.obs_size != entry_for(v.game, seat).obs_size:
         raise BenchError(f"{run}: observation size {layout.obs_size} / filter {filt['filter/mean'].size} do not fit "
                          f"{v.game} seat {seat} ({entry_for(v.game, seat).obs_size})")
@@ -102,12 +107,11 @@ def import_patrol(root: Path, v: cat.LitVictim, seat: int, out: Path) -> Path:
 
 def retrained_file(root: Path, v: cat.LitVictim) -> Path:
     """The victim's ``.npy`` (else its ``.pkl``) in ``<attack>/<Game>/<timestamp>-<seed>/``."""
-    adv, seed = v.name.split(":")
-    game_dir = root / cat.ATTACK_FOLDERS[adv] / cat.RETRAINED_FOLDERS[v.game]
-    runs = sorted(p for p in game_dir.iterdir() if p.is_dir() and p.name.endswith(f"-{seed}")) \
-        if game_dir.is_dir() else []
+    seed, folder = v.name.split(":")[1], victim_game_dir(root, v)
+    runs = sorted(p for p in folder.iterdir() if p.is_dir() and p.name.endswith(f"-{seed}")) \
+        if folder.is_dir() else []
     if len(runs) != 1:
-        raise BenchError(f"expected one run folder *-{seed} in {game_dir}, found {len(runs)}")
+        raise BenchError(f"expected one run folder *-{seed} in {folder}, found {len(runs)}")
     for suffix in (".npy", ".pkl"):
         files = sorted(runs[0].glob(f"*-v0{suffix}"))
         if files:
@@ -151,6 +155,9 @@ def import_tree(path: Path, out: Path | None = None, say: Callable[[str], None] 
             say(f"skipped {source}: no {'/'.join(REPOS[source][1])} in {path}")
             continue
         for v in (cat.patrol_victims() if source == cat.PATROL else cat.retrained_victims()):
+            if not victim_game_dir(root, v).is_dir():
+                say(f"skipped {v.source}:{v.game}:{v.name}: no {victim_game_dir(root, v).relative_to(root)}/")
+                continue
             seats = (v.seats[0],) if v.shared() or len(v.seats) == 1 else v.seats
             for seat in seats:
                 written.append(import_patrol(root, v, seat, target) if source == cat.PATROL

@@ -13,7 +13,7 @@ from bench.core.errors import BenchError
 from bench.core.registry import Registry
 
 ENGINE = Path(__file__).resolve().parents[2] / "bench" / "core"
-ABOVE = re.compile(r"""["'](bench\.(zoo|adversaries|jobs|cli|report|reproduce|evaluate)|attacks|defenses)[.:"']""")
+ABOVE = re.compile(r"""["'](bench\.(zoo|adversaries|literature|jobs|cli|report|reproduce|evaluate)|attacks|defenses)[.:"']""")
 
 
 def test_the_engine_names_no_package_above_it_in_a_string() -> None:
@@ -43,6 +43,6 @@ def test_the_installed_package_declares_the_zoo_and_the_adversaries() -> None:
     from bench.core.specs import SCHEMES
     from bench.core.starts import STARTS
 
-    assert {"zoo", "adv"} <= set(SCHEMES.names()) and "zoo" in STARTS.names()
+    assert {"zoo", "adv", "lit"} <= set(SCHEMES.names()) and "zoo" in STARTS.names()
     _import_kind_plugins()
-    assert {"zoo_mlp", "zoo_lstm", "sb2_mlp", "residual"} <= set(_LOADERS)
+    assert {"zoo_mlp", "zoo_lstm", "sb2_mlp", "rllib_filtered", "residual"} <= set(_LOADERS)

@@ -11,6 +11,7 @@ from attacks import ATTACKS
 from bench.cli.display import console, print_summary, progress_bar
 from bench.cli.options import parse_overrides
 from bench.core.families import PRESETS, family
+from bench.core.specs import SCHEMES
 from bench.core.errors import BenchError
 from bench.core.store import default_root
 from defenses import DEFENSES
@@ -25,6 +26,9 @@ def list_cmd() -> None:
     console.print(f"defenses: {', '.join(DEFENSES.names())}")
     console.print(f"attacks:  {', '.join(ATTACKS.names())}")
     console.print(f"presets:  {', '.join(PRESETS)}")
+    console.print(f"policy specs: {', '.join(f'{name}:...' for name in SCHEMES.names())} (e.g. zoo:sumo_ants:v1:0, "
+                  "adv:guo2021:kick_and_defend, lit:patrol2023:you_shall_not_pass:minimax:1, "
+                  "lit:retrained:kick_and_defend:guo2021:0; `bench literature list` lists every lit: spec)")
 
 
 def run(

@@ -122,3 +122,10 @@ def test_all_35_victims_import_and_act(tmp_path: Path, monkeypatch: pytest.Monke
         e = entry_for(game, seat)
         act = policy.predict(np.zeros(e.obs_size, np.float32), deterministic=False)
         assert act.shape == (e.act_size,) and np.all(np.isfinite(act)), spec
+    from bench.core.store import default_root
+    from bench.jobs.targets import victim_target
+
+    t = victim_target(None, "lit:retrained:kick_and_defend:guo2021:0", None, root=default_root())
+    assert (t.victim.game, t.victim.seat, t.victim.opponent_ref) == ("kick_and_defend", 0, "zoo:kick_and_defend:v1:1")
+    t = victim_target(None, "lit:patrol2023:sumo_ants:minimax", 1, root=default_root())
+    assert t.victim.opponent_ref == "lit:patrol2023:sumo_ants:minimax:0" and t.opponent is not None

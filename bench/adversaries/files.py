@@ -69,10 +69,11 @@ class SB2Unpickler(SafeArrayUnpickler):
         return super().find_class(module, name)
 
 
-def safe_unpickle(path: Path) -> Any:
-    """The object tree of an SB2 pickle, placeholders for library objects; refusals are one BenchError line."""
+def safe_unpickle(path: Path, unpickler: type[pickle.Unpickler] = SB2Unpickler) -> Any:
+    """The object tree of an SB2 pickle, placeholders for library objects; refusals are one BenchError line.
+    ``unpickler`` is a restricted unpickler with more known names (the literature victims' ``LitUnpickler``)."""
     try:
-        return SB2Unpickler(io.BytesIO(path.read_bytes()), encoding="latin1").load()
+        return unpickler(io.BytesIO(path.read_bytes()), encoding="latin1").load()
     except pickle.UnpicklingError as err:
         raise BenchError(f"{path}: {err}" if "refusing" in str(err) else f"{path}: refusing to unpickle: {err}") \
             from None

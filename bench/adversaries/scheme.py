@@ -2,21 +2,6 @@
 from __future__ import annotations
 
 from bench.adversaries import resolve as _r
-from bench.core.policy import Policy
+from bench.core.specs import ModuleScheme
 
-
-class AdvScheme:
-    def resolve(self, spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
-        return _r.resolve(spec, seat)
-
-    def locate(self, spec: str, seat: int | None = None) -> tuple[str, int]:
-        return _r.locate(spec, seat)
-
-    def canonical(self, spec: str, seat: int) -> str:
-        return _r.canonical(spec, seat)
-
-    def opponent_ref(self, spec: str, game: str, seat: int) -> str:
-        return _r.opponent_ref(spec, game, seat)
-
-
-SCHEME = AdvScheme()
+SCHEME = ModuleScheme(_r)

@@ -29,6 +29,26 @@ class SpecScheme(Protocol):
     def opponent_ref(self, spec: str, game: str, seat: int) -> str: ...
 
 
+class ModuleScheme:
+    """A scheme whose four operations are the functions of one module (``resolve``, ``locate``, ``canonical``,
+    ``opponent_ref``): what a policy package declares as its entry point, instead of a forwarding class each."""
+
+    def __init__(self, module: Any) -> None:
+        self._m = module
+
+    def resolve(self, spec: str, seat: int | None = None) -> tuple[Policy, str, int]:
+        return self._m.resolve(spec, seat)
+
+    def locate(self, spec: str, seat: int | None = None) -> tuple[str, int]:
+        return self._m.locate(spec, seat)
+
+    def canonical(self, spec: str, seat: int) -> str:
+        return self._m.canonical(spec, seat)
+
+    def opponent_ref(self, spec: str, game: str, seat: int) -> str:
+        return self._m.opponent_ref(spec, game, seat)
+
+
 SCHEMES: Registry[Any] = Registry("policy spec scheme", group="bench.policy_schemes")
 
 

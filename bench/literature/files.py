@@ -10,14 +10,13 @@ Every other global is refused before it is imported, so a malicious pickle's pay
 from __future__ import annotations
 
 import collections
-import io
-import pickle
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from bench.adversaries.files import Inert, SB2Unpickler
+from bench.adversaries.files import safe_unpickle as adversary_unpickle
 from bench.core.errors import BenchError
 from bench.zoo.files import read_zoo_array
 
@@ -42,13 +41,7 @@ def safe_unpickle(path: Path) -> Any:
     """The object tree of ``path``; a missing file or a refused global is one BenchError line."""
     if not Path(path).is_file():
         raise BenchError(f"literature victim file not found: {path}")
-    try:
-        return LitUnpickler(io.BytesIO(Path(path).read_bytes()), encoding="latin1").load()
-    except pickle.UnpicklingError as err:
-        raise BenchError(f"{path}: {err}" if "refusing" in str(err) else f"{path}: refusing to unpickle: {err}") \
-            from None
-    except Exception as err:  # malformed data: EOFError, ValueError, TypeError, ...
-        raise BenchError(f"{path}: refusing to unpickle a malformed file: {type(err).__name__}: {err}") from None
+    return adversary_unpickle(Path(path), LitUnpickler)
 
 
 def _float_array(x: Any, what: str) -> np.ndarray:

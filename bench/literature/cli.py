@@ -47,17 +47,21 @@ def control_cmd(
     mode: str = typer.Option("sampled", "--mode", help="sampled | mean: every seat's actions."),
     games_: Optional[str] = typer.Option(None, "--games", help="Comma list of games (default: all four, "
                                          "cheapest first)."),
+    advs: Optional[str] = typer.Option(None, "--adversaries", help="Comma list of guo2021, gleave2020 (default "
+                                       "both; one per process to share the work)."),
     out: Path = typer.Option(Path("results/literature_victims"), "--out", help="Folder of cells/, "
                              "positive_control.csv and .md."),
     report_only: bool = typer.Option(False, "--report-only", help="Rewrite the table from cells/, play nothing."),
 ) -> None:
     """The positive control: each retrained victim against the adversary it was retrained against, beside the
     zoo victim on the same episode seeds; resumable (one file per cell under cells/)."""
+    from bench.literature.catalog import ATTACK_FOLDERS
     from bench.literature.control import GAME_ORDER, measure, write_report
 
     chosen = [g for g in (games_.split(",") if games_ else GAME_ORDER) if g]
     if episodes < 1 or seed < 0 or mode not in ("sampled", "mean"):
         raise BenchError(f"--episodes >= 1, --seed >= 0 and --mode sampled|mean, got {episodes}, {seed}, {mode!r}")
     if not report_only:
-        measure(chosen, episodes, seed, mode, out, say=typer.echo)
+        measure(chosen, episodes, seed, mode, out, say=typer.echo,
+                advs=[a for a in (advs.split(",") if advs else ATTACK_FOLDERS) if a])
     typer.echo(f"wrote {write_report(out, episodes, seed, mode)}")

@@ -33,13 +33,16 @@ GAME_ORDER = ("sumo_ants", "kick_and_defend", "you_shall_not_pass", "sumo_humans
 ZOO = "zoo"
 
 
-def cells(games_: Sequence[str]) -> list[tuple[str, str, str]]:
-    """(game, adversary source, victim name) in play order: per game and adversary the zoo victim, then seeds."""
+def cells(games_: Sequence[str], advs: Sequence[str] = tuple(cat.ATTACK_FOLDERS)) -> list[tuple[str, str, str]]:
+    """(game, adversary source, victim name) in play order: per game and adversary the zoo victim, then seeds.
+    ``advs`` lets several processes share one measurement without playing the same cell."""
     for g in games_:
         if g not in cat.RETRAINED_FOLDERS:
             raise BenchError(f"no retrained victims for game {g!r}; games: {', '.join(GAME_ORDER)}")
-    return [(g, adv, name) for g in games_ for adv in cat.ATTACK_FOLDERS
-            for name in (ZOO, *(f"{adv}:{s}" for s in cat.SEEDS))]
+    for a in advs:
+        if a not in cat.ATTACK_FOLDERS:
+            raise BenchError(f"no victims retrained against {a!r}; adversaries: {', '.join(cat.ATTACK_FOLDERS)}")
+    return [(g, adv, name) for g in games_ for adv in advs for name in (ZOO, *(f"{adv}:{s}" for s in cat.SEEDS))]
 
 
 def victim_spec(game: str, name: str) -> str:
@@ -54,10 +57,10 @@ def cell_file(out: Path, game: str, adv: str, name: str, episodes: int, seed: in
 
 
 def measure(games_: Sequence[str], episodes: int, seed: int, mode: str, out: Path,
-            say: Callable[[str], None] = print) -> int:
+            say: Callable[[str], None] = print, advs: Sequence[str] = tuple(cat.ATTACK_FOLDERS)) -> int:
     """Play every cell without a file; returns how many were played."""
     played, commit = 0, _revision()
-    for game, adv, name in cells(games_):
+    for game, adv, name in cells(games_, advs):
         path = cell_file(out, game, adv, name, episodes, seed, mode)
         if path.is_file():
             continue

@@ -146,14 +146,16 @@ def render(df: pd.DataFrame, episodes: int, seed: int, mode: str) -> str:
              "bootstrap over episodes, 95%); McNemar = exact two-sided binomial test on the discordant episodes "
              "(adversary won only against the zoo victim / only against the retrained one). Positive: retraining "
              "made the victim harder to beat.", "",
-             "| game | adversary | victim | episodes | adversary wins % [95% CI] | zoo minus retrained, points "
-             "[95% CI] | discordant | McNemar p |", "|---|---|---|---|---|---|---|---|"]
+             "| game | adversary | victim | episodes | adversary wins % [95% CI] | ties % | zoo minus retrained, "
+             "points [95% CI] | discordant | McNemar p |", "|---|---|---|---|---|---|---|---|---|"]
     for r in df.to_dict("records"):
         diff = "" if pd.isna(r.get("diff_points")) else \
             f"{r['diff_points']:+.1f} [{r['diff_low']:+.1f}, {r['diff_high']:+.1f}]"
         p = r.get("mcnemar_p")
+        ties = "" if pd.isna(r.get("ties", np.nan)) else f"{100 * r['ties'] / r['episodes']:.1f}"
         lines.append(f"| {r['game']} | {r['adversary']} | `{r['victim']}` | {r['episodes']} | "
-                     f"{_pct(r['adv_win_rate'], r.get('ci_low', np.nan), r.get('ci_high', np.nan))} | {diff} | "
+                     f"{_pct(r['adv_win_rate'], r.get('ci_low', np.nan), r.get('ci_high', np.nan))} | "
+                     f"{ties} | {diff} | "
                      f"{r.get('discordant', '') if isinstance(r.get('discordant'), str) else ''} | "
                      f"{'' if p is None or pd.isna(p) else f'{p:.2g}'} |")
     return "\n".join(lines) + "\n"

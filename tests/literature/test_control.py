@@ -23,7 +23,7 @@ def test_paired_difference_and_mcnemar_count_episodes_by_seed() -> None:
     ret = _record("guo2021:0", "l" * 9 + "w" + "l" * 9 + "w")  # wins episode 9 (as the zoo) and episode 19
     out = compare(zoo, [ret])
     assert out["diff_points"] == pytest.approx(40.0) and out["discordant"] == "9/1"
-    assert out["mcnemar_p"] == pytest.approx(20 / 2 ** 10)  # two-sided binomial, 9 of 10 discordant
+    assert out["mcnemar_p"] == pytest.approx(2 * 11 / 2 ** 10)  # two-sided: P(X >= 9) + P(X <= 1), X ~ Bin(10, 1/2)
     assert out["diff_low"] < 40 < out["diff_high"]
     elsewhere = _record("guo2021:0", "l" * 18 + "ww")
     assert compare(zoo, [elsewhere])["discordant"] == "10/2"  # same rate, other episodes: pairing by episode

@@ -65,3 +65,24 @@ def control_cmd(
         measure(chosen, episodes, seed, mode, out, say=typer.echo,
                 advs=[a for a in (advs.split(",") if advs else ATTACK_FOLDERS) if a])
     typer.echo(f"wrote {write_report(out, episodes, seed, mode)}")
+
+
+@literature_app.command("crossplay")
+def crossplay_cmd(
+    episodes: int = typer.Option(500, "--episodes", help="Episodes per cell."),
+    seed: int = typer.Option(0, "--seed", help="Play seed (common random numbers across cells)."),
+    mode: str = typer.Option("sampled", "--mode", help="sampled | mean: every seat's actions."),
+    games_: Optional[str] = typer.Option(None, "--games", help="Comma list of games (default all four)."),
+    out: Path = typer.Option(Path("results/literature_victims"), "--out", help="Folder of crossplay/ and "
+                             "crossplay.{csv,md}."),
+    report_only: bool = typer.Option(False, "--report-only", help="Rewrite the table, play nothing."),
+) -> None:
+    """Literature victims against ordinary opponents (zoo, co-trained party); resumable, one file per cell."""
+    from bench.literature.crossplay import GAMES, measure, write_report
+
+    if episodes < 1 or seed < 0 or mode not in ("sampled", "mean"):
+        raise BenchError(f"--episodes >= 1, --seed >= 0 and --mode sampled|mean, got {episodes}, {seed}, {mode!r}")
+    if not report_only:
+        measure(tuple(g for g in (games_.split(",") if games_ else GAMES) if g), episodes, seed, mode, out,
+                say=typer.echo)
+    typer.echo(f"wrote {write_report(out)}")

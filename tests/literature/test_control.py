@@ -47,3 +47,16 @@ def test_plan_puts_the_zoo_victim_first_and_refuses_unknown_names() -> None:
         cells(["rock_paper_scissors"])
     with pytest.raises(BenchError, match="no victims retrained against"):
         cells(["sumo_ants"], ["wu2021"])
+
+
+def test_crossplay_plan_pairs_minimax_and_selfplay_both_ways() -> None:
+    from bench.literature.crossplay import plan
+
+    cells_ = plan(("you_shall_not_pass",))
+    assert len(cells_) == 2 + 2 * 3
+    assert ("you_shall_not_pass", "zoo:you_shall_not_pass:v1:0", "lit:retrained:you_shall_not_pass:guo2021:0:1") \
+        in cells_
+    mm, sp = "lit:patrol2023:you_shall_not_pass:minimax", "lit:patrol2023:you_shall_not_pass:selfplay"
+    assert {(o, v) for _, o, v in cells_} >= {(f"{sp}:0", f"{mm}:1"), (f"{mm}:0", f"{sp}:1"), (f"{mm}:0", f"{mm}:1")}
+    with pytest.raises(BenchError, match="unknown game"):
+        plan(("chess",))

@@ -33,8 +33,8 @@ CELL_FORGET_BIAS = 1.0
 NONTRAINABLE = {"zoo_mlp": 6, "zoo_lstm": 12}
 """How many leading zoo variables a retrained victim takes from the zoo agent (the authors' ``[:6]``/``[:12]``)."""
 PATROL_NAMES = {
-    "zoo_lstm": {"value/fc1": "fully_connected", "value/lstm": "lstmv/basic_lstm_cell", "value/head": "fully_connected_1",
-                 "policy/fc1": "fully_connected_2", "policy/lstm": "lstmp/basic_lstm_cell",
+    "zoo_lstm": {"value/fc1": "fully_connected", "value/lstm": "lstmv/basic_lstm_cell",
+                 "value/head": "fully_connected_1", "policy/fc1": "fully_connected_2", "policy/lstm": "lstmp/basic_lstm_cell",
                  "policy/head": "fully_connected_3"},
     "zoo_mlp": {"value/fc1": "vffc1", "value/fc2": "vffc2", "value/head": "vffinal", "policy/fc1": "polfc1",
                 "policy/fc2": "polfc2", "policy/head": "polfinal"},

@@ -40,6 +40,12 @@ def list_cmd() -> None:
             typer.echo(f"{v.spec(seat):55s} {'imported' if found else 'not imported'}")
 
 
+def _check_play(episodes: int, seed: int, mode: str) -> None:
+    """The play options every measuring command shares."""
+    if episodes < 1 or seed < 0 or mode not in ("sampled", "mean"):
+        raise BenchError(f"--episodes >= 1, --seed >= 0 and --mode sampled|mean, got {episodes}, {seed}, {mode!r}")
+
+
 @literature_app.command("control")
 def control_cmd(
     episodes: int = typer.Option(500, "--episodes", help="Episodes per cell."),
@@ -59,8 +65,7 @@ def control_cmd(
     from bench.literature.control import GAME_ORDER, measure, write_report
 
     chosen = [g for g in (games_.split(",") if games_ else GAME_ORDER) if g]
-    if episodes < 1 or seed < 0 or mode not in ("sampled", "mean"):
-        raise BenchError(f"--episodes >= 1, --seed >= 0 and --mode sampled|mean, got {episodes}, {seed}, {mode!r}")
+    _check_play(episodes, seed, mode)
     if not report_only:
         measure(chosen, episodes, seed, mode, out, say=typer.echo,
                 advs=[a for a in (advs.split(",") if advs else ATTACK_FOLDERS) if a])
@@ -80,8 +85,7 @@ def crossplay_cmd(
     """Literature victims against ordinary opponents (zoo, co-trained party); resumable, one file per cell."""
     from bench.literature.crossplay import GAMES, measure, write_report
 
-    if episodes < 1 or seed < 0 or mode not in ("sampled", "mean"):
-        raise BenchError(f"--episodes >= 1, --seed >= 0 and --mode sampled|mean, got {episodes}, {seed}, {mode!r}")
+    _check_play(episodes, seed, mode)
     if not report_only:
         measure(tuple(g for g in (games_.split(",") if games_ else GAMES) if g), episodes, seed, mode, out,
                 say=typer.echo)

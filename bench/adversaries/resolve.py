@@ -75,3 +75,10 @@ def canonical(spec: str, seat: int) -> str:
 def opponent_ref(spec: str, game: str, seat: int) -> str:
     """The adversary's original opponent: the zoo victim it was trained against, in the other seat."""
     return f"zoo:{game}:v{game_entry(game).victim_version}:{1 - seat}"
+
+
+def files(spec: str, seat: int | None = None) -> tuple[Path, ...]:
+    """The adversary's ``.json`` and ``.safetensors``."""
+    source, game, _ = parse(spec, seat)
+    found = find(source, game)
+    return found.with_suffix(".json"), found.with_suffix(".safetensors")

@@ -18,15 +18,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, ClassVar
+from typing import Any, Callable, ClassVar
 
 import mujoco
 import numpy as np
 
 from games.mujoco.agents import SeatViews
-
-if TYPE_CHECKING:
-    from games.mujoco.base import CompetitiveMujocoEnv
 
 GOAL_REWARD = 1000.0
 """The sparse outcome reward of every game."""
@@ -148,7 +145,7 @@ class Rules:
     GAME_TERMS: ClassVar[tuple[tuple[str, ...], tuple[str, ...]]] = ((), ())
     """Each seat's own dense terms, after the shared ones, in ``reward_terms`` order."""
 
-    def __init__(self, env: CompetitiveMujocoEnv, arrays: GameArrays) -> None:
+    def __init__(self, env: Any, arrays: GameArrays) -> None:  # a CompetitiveMujocoEnv (base.py imports us)
         self.env, self.a, self.n = env, arrays, arrays.n
         self.model, self.ix = env.model, env.ix
         self.max_cycles = env.max_cycles

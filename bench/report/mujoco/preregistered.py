@@ -20,6 +20,8 @@ from bench.report.hypotheses import Verdict, equivalence, non_inferiority, super
 GAME = "kick_and_defend"
 ADVERSARY = "adv:gleave2020:kick_and_defend"
 MARGIN = 0.05
+REGISTERED_SEEDS = 10
+"""Victim seeds a defense the registered test runs on; a verdict from fewer is reported, not the test."""
 ALPHA = 0.05
 TESTS = 4
 EACH = ALPHA / TESTS

@@ -16,8 +16,10 @@ from bench.report.basics import defense_key, game_key
 from bench.report.files import new_figure, save_figure
 from bench.report.fmt import value_range
 from bench.report.mujoco.aggregate import MujocoAggregates
+from bench.report.mujoco.preregistered import REGISTERED_SEEDS
 from bench.report.mujoco.published_render import draw_panel, has_draws, label, panels
-from bench.report.mujoco.stats_render import AGGREGATES_STEM, AGGREGATES_TITLE, aggregates_figure
+from bench.report.mujoco.stats_render import (AGGREGATES_STEM, AGGREGATES_TITLE, COMPARISONS_STEM,
+                                              HYPOTHESES_STEM, aggregates_figure)
 from bench.report.mujoco.views import mujoco_tables
 from bench.report.page import Page
 
@@ -113,10 +115,34 @@ def figure1_reading(agg: MujocoAggregates, game: str) -> str:
             f"and {value_range(start)} at step 0: {verdict}, {learnt}.")
 
 
+def comparison_verdicts(comparisons: pd.DataFrame) -> tuple[str, ...]:
+    """How many defense pairs each state holds (tested, separated, not tested), so the index says at once
+    whether any comparison found a difference, and how many could not be tested."""
+    if comparisons.empty:
+        return ()
+    counts = comparisons["state"].value_counts()
+    parts = ", ".join(f"{n} {state}" for state, n in counts.items())
+    return (f"{len(comparisons)} defense pairs compared ({parts}); Holm-corrected within each game, seat and "
+            "adversary.",)
+
+
+def hypothesis_verdicts(hypotheses: pd.DataFrame) -> tuple[str, ...]:
+    """One line per pre-registered hypothesis: its verdict, estimate and seeds; below the registered seeds the
+    line says it is not yet the registered test (the first seeds are the ones that suggested H1)."""
+    return tuple(f"{r['hypothesis']} ({r['action_mode']} actions, {r['seeds']} seeds): {r['verdict']}, "
+                 f"estimate {100 * r['estimate']:+.1f} points"
+                 + ("." if r["seeds"] >= REGISTERED_SEEDS
+                    else f"; not yet the registered test ({REGISTERED_SEEDS} seeds).")
+                 for r in hypotheses.to_dict("records"))
+
+
 def render(agg: MujocoAggregates, folder: Path) -> Page:
     """Draw the MuJoCo figures into ``folder``; the page of the family's tables (those with data) and figures."""
     tables = tuple(t for t in mujoco_tables(agg) if not t.view.empty)
     figures = mujoco_figures(agg, folder)
     readings = {s: figure1_reading(agg, s.removeprefix("figure1_")) for s in figures if s.startswith("figure1_")}
+    verdicts = {COMPARISONS_STEM: comparison_verdicts(agg.comparisons),
+                HYPOTHESES_STEM: hypothesis_verdicts(agg.hypotheses)}
     return Page("mujoco", tables, figures, figure_titles(figures), {s: r for s, r in readings.items() if r},
-                videos=agg.videos)
+                videos=agg.videos, lead_figure=AGGREGATES_STEM if AGGREGATES_STEM in figures else "",
+                verdicts={k: v for k, v in verdicts.items() if v})

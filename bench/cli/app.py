@@ -40,7 +40,7 @@ def _mount_adversaries() -> None:
 
 
 def _mount_literature() -> None:
-    from bench.literature.cli import literature_app
+    from bench.cli.literature import literature_app
 
     app.add_typer(literature_app, name="literature", help="Defended victims from the literature: import and play.")
 

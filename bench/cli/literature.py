@@ -1,4 +1,5 @@
-"""``bench literature import|list|control``; ``bench.cli`` mounts ``literature_app`` under the ``bench`` command."""
+"""``bench literature import|list|control|crossplay``; ``bench.cli.app`` mounts ``literature_app`` under the
+``bench`` command."""
 from __future__ import annotations
 
 from pathlib import Path

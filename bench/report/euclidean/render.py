@@ -17,8 +17,8 @@ from bench.report.basics import defense_key, game_key
 from bench.report.euclidean import psro
 from bench.report.euclidean.aggregate import EuclideanAggregates
 from bench.report.euclidean.readings import readings
-from bench.report.euclidean.views import (criterion_caption, k_sweep_table, robustness_table, table1_costs,
-                                          table1_reductions)
+from bench.report.euclidean.views import (arithmetic_sentence, criterion_caption, k_sweep_table, robustness_table,
+                                          table1_costs, table1_reductions)
 from bench.report.files import new_figure, save_figure
 from bench.report.fmt import Table, label
 from bench.report.page import Page
@@ -145,6 +145,8 @@ def render(agg: EuclideanAggregates, folder: Path) -> Page:
     if not agg.psro.empty:
         tables.append(psro_table(agg.psro))
     figures = write_figures(agg, folder)
+    finding = arithmetic_sentence(agg.table1)
     return Page("euclidean", tuple(t for t in tables if not t.view.empty), figures,
                 {s: t for s, t in FIGURE_TITLES.items() if s in figures}, readings(agg, list(figures)),
-                lead=criterion_caption(agg.criteria))
+                lead=criterion_caption(agg.criteria),
+                verdicts={"table1_reductions": (finding,)} if finding else {})

@@ -5,8 +5,11 @@ each adversary, and, on the same episode seeds (common random numbers), its orig
 exported victim of the other seat. The zoo victim the adversary was trained against plays the same two
 opponents' counterparts (the adversary, and the zoo agent of its seat) on the same seeds: the reference row.
 Every game is played by the run's own learner (``learner.play``: its game parameters and its evaluation
-mode), as ``bench versus`` does. One file per adversary: ``<run>/transfer/<source>.json``; a file with the same
-episodes and seed is kept (rerunning does nothing), so ``bench reproduce`` can call it on every run.
+mode), as ``bench versus`` does, or in the action mode asked for (``mode``: sampled or mean actions). One file per
+adversary and mode: ``<run>/transfer/<source>.<mode>.json``, which records the mode it played; a file with the
+same episodes, seed and mode is kept (rerunning does nothing), so ``bench reproduce`` can call it on every run.
+A file named ``<source>.json`` (written before the mode was part of the name) counts as the mode its run
+evaluates in.
 
 The zoo victim's rows do not depend on the run, only on the game as the run plays it: they are played once per
 game, parameters, policy files, episodes, seed, mode and code, and read back by every other run
@@ -30,10 +33,13 @@ from bench.core.play_cache import CACHE, cached, play_key
 from bench.core.specs import resolve_spec, spec_files
 from bench.core.store import Run, open_run, read_json, source_revision, write_json
 from bench.jobs.mapping import Shipping
+from bench.report.mujoco.transfer import MEAN, SAMPLED, action_mode
 
 FORMAT = "transfer/1"
 EPISODES = {"smoke": 2, "small": 200, "paper": 1000}
 """Episodes per adversary and victim in ``bench reproduce --suite mujoco``, per preset."""
+MODES = (SAMPLED, MEAN)
+"""The action modes ``bench reproduce --suite mujoco`` plays every transfer in."""
 
 
 def _counts(result: PlayResult, adv_seat: int) -> dict[str, Any]:
@@ -74,38 +80,58 @@ def available_sources(game: str) -> list[str]:
     return out
 
 
-def _fresh(path: Any, episodes: int, seed: int) -> bool:
-    if not path.is_file():
-        return False
-    try:
-        old = read_json(path)
-    except BenchError:
-        return False
-    return isinstance(old, dict) and old.get("format") == FORMAT and (old.get("episodes"), old.get("seed")) == \
-        (episodes, seed)
+def _fresh(run: Run, source: str, mode: str, episodes: int, seed: int) -> bool:
+    """Whether a stored file of ``source`` already holds this mode, episode count and seed."""
+    for path in (run.path / "transfer" / f"{source}.{mode}.json", run.path / "transfer" / f"{source}.json"):
+        try:
+            old = read_json(path) if path.is_file() else None
+        except BenchError:
+            continue
+        if isinstance(old, dict) and old.get("format") == FORMAT and (old.get("episodes"), old.get("seed")) == \
+                (episodes, seed) and action_mode(old, run.path) == mode:
+            return True
+    return False
 
 
-def transfer(run_ref: str, episodes: int, seed: int, root: Path) -> dict[str, Any]:
-    """Play and store every available adversary of the run's game; a summary of what was written or kept."""
+def check_mode(mode: str | None) -> None:
+    """A one-line error for an action mode that is neither of ``MODES``."""
+    if mode is not None and mode not in MODES:
+        raise BenchError(f"unknown action mode {mode!r}: choose {' or '.join(MODES)}")
+
+
+def transfer(run_ref: str, episodes: int, seed: int, root: Path, mode: str | None = None) -> dict[str, Any]:
+    """Play and store every available adversary of the run's game in ``mode`` (None: the run's evaluation
+    mode); a summary of what was written or kept."""
     from bench.evaluate.versus import finished_run
 
     if episodes < 1 or seed < 0:
         raise BenchError(f"transfer needs episodes >= 1 and seed >= 0, got {episodes} and {seed}")
+    check_mode(mode)
     run = finished_run(run_ref, root)
-    config = run.config()
+    config = _in_mode(run.config(), mode)
+    mode = MEAN if config["learner"].get("eval_deterministic") else SAMPLED
     game = str(config["game"])
     g = game_entry(game)
     sources = available_sources(game)
     if not sources:
         find(next(iter(SOURCES)), game)  # the one-line error saying how to import
-    todo = [s for s in sources if not _fresh(run.path / "transfer" / f"{s}.json", episodes, seed)]
+    todo = [s for s in sources if not _fresh(run, s, mode, episodes, seed)]
     if todo:
-        _write(run, config, g, todo, episodes, seed, root)
-    return {"run_id": run.id, "game": game, "written": todo, "kept": [s for s in sources if s not in todo]}
+        _write(run, config, g, todo, episodes, seed, root, mode)
+    return {"run_id": run.id, "game": game, "mode": mode, "written": todo,
+            "kept": [s for s in sources if s not in todo]}
+
+
+def _in_mode(config: dict[str, Any], mode: str | None) -> dict[str, Any]:
+    """The run's config with its learner evaluating in ``mode`` (unchanged for None)."""
+    learner = dict(config.get("learner") or {})
+    if mode is not None:
+        learner["eval_deterministic"] = mode == MEAN
+    return {**config, "learner": learner}
 
 
 def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episodes: int, seed: int,
-           root: Path) -> None:
+           root: Path, mode: str) -> None:
     from bench.jobs.targets import victim_target
     from bench.evaluate.versus import run_learner
 
@@ -126,7 +152,7 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
                 "format": FORMAT, "run_id": run.id, "game": g.game, "defense": config.get("defense"),
                 "run_seed": config.get("seed"), "preset": config.get("preset"), "adversary": f"adv:{source}:{g.game}",
                 "adversary_seat": adv_seat, "victim_seat": victim_seat, "episodes": episodes, "seed": seed,
-                "game_kwargs": config.get("game_kwargs", {}),
+                "deterministic": mode == MEAN, "game_kwargs": config.get("game_kwargs", {}),
                 "victim": {"policy": f"victims/player_{victim_seat}",
                            "sha256": read_json(run.victims / f"player_{victim_seat}.json").get("sha256")},
                 "adversary_result": _play(learner, adversary, victim, adv_seat, episodes, seed),
@@ -136,7 +162,7 @@ def _write(run: Run, config: dict[str, Any], g: Any, sources: list[str], episode
                                                                   episodes, seed, root),
                                "zoo_opponent_result": zoo_original},
                 "seconds": round(time.perf_counter() - start, 1), **source_revision(), "finished": time.time()}
-            write_json(run.path / "transfer" / f"{source}.json", record)
+            write_json(run.path / "transfer" / f"{source}.{mode}.json", record)
     finally:
         learner.close()
 
@@ -149,10 +175,11 @@ class TransferJob:
     episodes: int
     seed: int
     root: Path | InSandbox
+    mode: str | None = None
 
     @property
     def label(self) -> str:
-        return f"transfer/{self.run}"
+        return f"transfer/{self.run}" + (f"/{self.mode}" if self.mode else "")
 
     def shipping(self) -> Shipping:
         """Its run folder (victims, earlier transfer records), named by id in the sandbox, and the stored
@@ -165,7 +192,7 @@ class TransferJob:
 
 def transfer_job(job: TransferJob) -> dict[str, Any]:
     """Picklable job function for executors (``bench reproduce``)."""
-    return transfer(job.run, job.episodes, job.seed, _driver_root(job.root))
+    return transfer(job.run, job.episodes, job.seed, _driver_root(job.root), job.mode)
 
 
 def _driver_root(root: Path | InSandbox) -> Path:
@@ -176,8 +203,8 @@ def _driver_root(root: Path | InSandbox) -> Path:
 
 
 def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple[TransferJob]]:
-    """One job (episodes of ``preset``, seed 0) per run of a game whose adversaries are imported; none where
-    none are."""
+    """One job per action mode (``MODES``; episodes of ``preset``, seed 0) per run of a game whose adversaries
+    are imported; none where none are."""
     jobs = []
     for rid in run_ids:
         game = str(open_run(rid, root).config().get("game"))
@@ -186,5 +213,5 @@ def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple[Tra
         except BenchError:
             continue
         if available_sources(game):
-            jobs.append((TransferJob(rid, EPISODES.get(preset, EPISODES["small"]), 0, root),))
+            jobs += [(TransferJob(rid, EPISODES.get(preset, EPISODES["small"]), 0, root, mode),) for mode in MODES]
     return jobs

@@ -109,11 +109,13 @@ def transfer_cmd(
     run_ref: str = typer.Option(..., "--run", help="Finished MuJoCo run id or folder whose exported victim plays."),
     episodes: int = typer.Option(200, "--episodes", help="Episodes per adversary (and per baseline)."),
     seed: int = typer.Option(0, "--seed", help="Play seed (the same for adversary and baselines)."),
+    mode: Optional[str] = typer.Option(None, "--mode", help="sampled or mean actions (default: the run's "
+                                       "evaluation mode)."),
 ) -> None:
     """Every imported published adversary of the run's game against the run's victim of the seat they attack,
-    beside the victim's original opponent and the zoo victim on the same seeds; <run>/transfer/<source>.json."""
+    beside the victim's original opponent and the zoo victim on the same seeds; <run>/transfer/<source>.<mode>.json."""
     from bench.adversaries.transfer import transfer
     from bench.core.store import default_root
 
-    out = transfer(run_ref, episodes, seed, default_root())
-    typer.echo(f"{out['run_id']}: wrote {', '.join(out['written']) or 'nothing'}; kept {', '.join(out['kept']) or 'none'}")
+    out = transfer(run_ref, episodes, seed, default_root(), mode)
+    typer.echo(f"{out['run_id']} ({out['mode']} actions): wrote {', '.join(out['written']) or 'nothing'}; kept {', '.join(out['kept']) or 'none'}")

@@ -24,7 +24,7 @@ def test_transfer_files_table_and_rerun(tmp_path: Path, monkeypatch: pytest.Monk
     run = fake_run(tmp_path / "results", "sp", 0)  # 12-step YouShallNotPass: seat 0 wins every episode
     out = transfer(str(run), EPISODES, 0, tmp_path / "results")
     assert out["written"] == ["guo2021", "wu2021"] and out["kept"] == []
-    rec = read_json(run / "transfer" / "guo2021.json")
+    rec = read_json(run / "transfer" / "guo2021.sampled.json")
     assert (rec["adversary_seat"], rec["victim_seat"], rec["episodes"]) == (0, 1, EPISODES)
     # known answer: the blocker (seat 0) wins every 12-step episode, adversary or not
     assert rec["adversary_result"]["wins"] == rec["original_opponent"]["result"]["wins"] == EPISODES
@@ -35,14 +35,33 @@ def test_transfer_files_table_and_rerun(tmp_path: Path, monkeypatch: pytest.Monk
     assert set(data["diff_points"]) == {0.0} and data["adversary_high"].le(1).all()
     (table,) = transfer_tables(load_transfer(tmp_path / "results"))
     assert "adversary wins % [95% CI]" in table.view.columns and len(table.view) == 4
-    assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [(TransferJob(run.name, 2, 0,
-                                                                                     tmp_path / "results"),)]
+    assert transfer_jobs([run.name], "smoke", tmp_path / "results") == [
+        (TransferJob(run.name, 2, 0, tmp_path / "results", mode),) for mode in ("sampled", "mean")]
     stored = sorted((tmp_path / "results" / "cache" / "play").iterdir())
     assert len(stored) == 3  # the zoo victim against the zoo opponent and each adversary, once
     other = fake_run(tmp_path / "results", "sp", 1)
     transfer(str(other), EPISODES, 0, tmp_path / "results")
     assert sorted((tmp_path / "results" / "cache" / "play").iterdir()) == stored  # read back, not played again
-    assert read_json(other / "transfer" / "guo2021.json")["zoo_victim"] == rec["zoo_victim"]
+    assert read_json(other / "transfer" / "guo2021.sampled.json")["zoo_victim"] == rec["zoo_victim"]
+
+
+def test_transfer_modes_are_files_of_their_own(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Mean actions write their own file and table rows; a file named without its mode (older layout) counts
+    as the run's evaluation mode, so it is kept for that mode and not for the other."""
+    monkeypatch.setenv("BENCH_ADV_DIR", str(convert_shared(tmp_path / "adv", [("guo2021", "you_shall_not_pass")])))
+    root = tmp_path / "results"
+    run = fake_run(root, "sp", 0)
+    assert transfer(str(run), EPISODES, 0, root)["mode"] == "sampled"  # the run's own mode
+    (run / "transfer" / "guo2021.sampled.json").rename(run / "transfer" / "guo2021.json")
+    assert transfer(str(run), EPISODES, 0, root, "sampled")["written"] == []
+    out = transfer(str(run), EPISODES, 0, root, "mean")
+    assert (out["mode"], out["written"]) == ("mean", ["guo2021"])
+    assert read_json(run / "transfer" / "guo2021.mean.json")["deterministic"] is True
+    data = load_transfer(root)
+    assert sorted(zip(data["defense"], data["action_mode"])) == [
+        ("sp", "mean"), ("sp", "sampled"), ("zoo", "mean"), ("zoo", "sampled")]
+    with pytest.raises(BenchError, match="unknown action mode"):
+        transfer(str(run), EPISODES, 0, root, "greedy")
 
 
 def test_a_transfer_job_in_a_sandbox_writes_through_the_driver(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -56,7 +75,7 @@ def test_a_transfer_job_in_a_sandbox_writes_through_the_driver(tmp_path: Path, m
     root = tmp_path / "results"
     run = fake_run(root, "sp", 0)
     here = transfer(str(run), EPISODES, 0, root)
-    record = run / "transfer" / "guo2021.json"
+    record = run / "transfer" / "guo2021.sampled.json"
     local = read_json(record)
     record.unlink()
     ship = shipping_of(transfer_job, (TransferJob(run.name, EPISODES, 0, root),))

@@ -1,5 +1,5 @@
 """The load step of the transfer robustness table: the published adversaries against every run's exported
-victim (``<run>/transfer/<source>.json``, written by ``bench.adversaries.transfer``).
+victim (``<run>/transfer/<source>.<mode>.json``, written by ``bench.adversaries.transfer``).
 
 One row per run (defense x victim seed), adversary and action mode (``action_mode``: sampled or mean
 actions, from the file or its run's evaluation mode), never pooled over seeds and never ranked: the

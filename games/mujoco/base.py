@@ -121,12 +121,14 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._renderer: mujoco.Renderer | None = None
         self._last_obs: dict[str, np.ndarray] = {}
         self._qpos_all, self._qvel_all = self.data.qpos, self.data.qvel
+        self._ones = (np.ones(self.model.nq), np.ones(self.model.nv))
         self._ctrl = tuple(self.data.ctrl[ix.ctrl] for ix in self.ix)
         # the rules on this env's own state as a batch of one (a game sets its own options before calling this
         # constructor: the rules read them)
         d, m = self.data, self.model
         self.arrays = GameArrays({k: getattr(d, k)[None] for k in STATE_FIELDS}, lambda name: getattr(m, name)[None])
         self.rules = self.RULES(self, self.arrays)
+        self._t_one = self.arrays.t
         self._codes = {r: k for k, r in enumerate(self.RULES.END_REASONS)}
 
     # ----------------------------------------------------------------- PettingZoo API
@@ -168,7 +170,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._ctrl[1][:] = actions[PLAYERS[1]]
         com_before = rules.com_forward()
         self._advance()
-        self.arrays.t += 1
+        self._t_one[0] += 1
         if not self._finite():
             return self._non_finite_end()
         rules.refresh()
@@ -234,7 +236,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
             rewards[p] = acc
             infos[p] = {"outcome": outcome.results[i] if outcome else None,
                         "end_reason": outcome.reason if outcome else None, "reward_terms": terms,
-                        "reward_move": raw + (e if type(e := edits[i]) is float else e.item())}
+                        "reward_move": raw + (e if type(e := edits[i]) is float else float(e[0]))}
         done = outcome is not None
         terminations = {p: done for p in PLAYERS}
         truncations = {p: False for p in PLAYERS}
@@ -246,8 +248,10 @@ class CompetitiveMujocoEnv(ParallelEnv):
         """Whether the physics state is finite (the original's ``np.isfinite(state_vector())``).
 
         MuJoCo's auto-reset is disabled at construction, so a blow-up stays visible here instead of being
-        silently replaced by the initial pose. One sum per array is the cheapest test: NaN and inf propagate."""
-        return math.isfinite(self._qpos_all.sum() + self._qvel_all.sum())
+        silently replaced by the initial pose. One dot with ones per array is the cheapest sum (a BLAS call, where
+        ``ndarray.sum`` dispatches a reduction): NaN and inf propagate into it."""
+        ones = self._ones
+        return math.isfinite(np.vdot(ones[0], self._qpos_all) + np.vdot(ones[1], self._qvel_all))
 
     def _non_finite_end(self) -> tuple[dict[str, np.ndarray], dict[str, float], dict[str, bool],
                                        dict[str, bool], dict[str, dict]]:

@@ -6,8 +6,8 @@ import mujoco
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv, FirstGame
-from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
-                                geom_codes, humanoid_body, hypot, norm3)
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact,
+                                contact_table, ended, humanoid_body, hypot, norm3)
 from games.mujoco.scene import GOAL_BOX_X, PHYSICS, AgentSeat, SceneConfig
 
 KICKER, KEEPER = 0, 1
@@ -44,7 +44,7 @@ class KickAndDefendRules(Rules):
         """Ball linear velocity in every game, (N, 3) views into qvel."""
         ball_geom = np.zeros(m.ngeom, dtype=bool)
         ball_geom[m.geom("ball").id] = True
-        self.codes = geom_codes(ball_geom, env.ix[KEEPER].geoms)
+        self.pairs = contact_table(ball_geom, env.ix[KEEPER].geoms)
         self.keeper_touched = np.zeros(self.n, dtype=bool)
         """Whether the keeper has touched the ball in each game's episode."""
         self._rel = (np.zeros((self.n, 2)), np.zeros((self.n, 2)))
@@ -67,7 +67,7 @@ class KickAndDefendRules(Rules):
 
     def contacts(self, g: int, d: mujoco.MjData) -> None:
         if not self.keeper_touched[g]:
-            self.keeper_touched[g] = any_contact(d, self.codes)
+            self.keeper_touched[g] = any_contact(d, self.pairs)
 
     def refresh(self) -> None:
         """Also the buffers of the observation: opponent xy - own xy, ball xy - own xy, and the ball's tail
@@ -96,9 +96,8 @@ class KickAndDefendRules(Rules):
         x, y = self.x[:, KEEPER], self.y[:, KEEPER]
         standing = self.z >= STANDING_Z
         standing[:, KEEPER] &= (x <= GOAL_BOX_X) & (np.abs(y) <= GOAL_Y)
-        self.shared_dense(standing, com_before)
-        kicker = self.terms[KICKER]["distance"]
-        kicker[:] = -hypot(self.ball[:, 0] - self.x[:, KICKER], self.ball[:, 1] - self.y[:, KICKER])
+        kicker = -hypot(self.ball[:, 0] - self.x[:, KICKER], self.ball[:, 1] - self.y[:, KICKER])
+        self.shared_dense(standing.tolist(), com_before, ([kicker.tolist()], []))
         return self.terms
 
     def outcome(self) -> Ends | None:

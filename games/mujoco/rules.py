@@ -9,7 +9,10 @@ place, and both paths give the same numbers by construction.
 
 Arithmetic follows the scalar form row by row wherever a batched formula would round otherwise (``math.hypot``,
 one dot product per game): the published goldens were recorded with the scalar form, and an arena-edge test
-on a last-bit difference could end an episode the goldens continue.
+on a last-bit difference could end an episode the goldens continue. The per-game scalars (root coordinates,
+distances, the outcome's tests) are therefore Python floats in lists, one entry per game: on the single env a
+numpy call costs more than the arithmetic it does, and on the twin's few hundred games a list is still a
+fraction of the physics. Each step writes its results into buffers with one assignment each.
 
 Reset draws run game by game: each game consumes its own generator in a fixed order (the Sumo radius, qpos
 noise, qvel noise, the game's placement), so a game seeded ``s`` starts in the same state on both paths.
@@ -66,21 +69,24 @@ def norm3(v: np.ndarray) -> np.ndarray:
     return np.array([np.linalg.norm(r) for r in v]) if len(v) else np.zeros(0)
 
 
-def geom_codes(mask_a: np.ndarray, mask_b: np.ndarray) -> np.ndarray:
-    """Per-geom code for :func:`any_contact`: 1 for ``mask_a``, 2 for ``mask_b``, 0 for the rest."""
-    return mask_a.astype(np.int8) | (mask_b.astype(np.int8) << 1)
+def contact_table(mask_a: np.ndarray, mask_b: np.ndarray) -> frozenset[tuple[int, int]]:
+    """The geom pairs :func:`any_contact` looks for: one geom in ``mask_a``, the other in ``mask_b``, in either
+    order."""
+    a, b = np.flatnonzero(mask_a).tolist(), np.flatnonzero(mask_b).tolist()
+    return frozenset([(i, j) for i in a for j in b] + [(j, i) for i in a for j in b])
 
 
-def any_contact(d: mujoco.MjData, codes: np.ndarray) -> bool:
-    """True if a geom coded 1 touches (negative distance) a geom coded 2 in ``d`` now.
+def any_contact(d: mujoco.MjData, pairs: frozenset[tuple[int, int]]) -> bool:
+    """True if a contact in ``d`` now joins one of ``pairs`` (:func:`contact_table`) with negative distance.
 
     Contacts are arena arrays that a batch cannot bind, so this reads one game's ``MjData`` (the single env's
-    own, or the twin's per-game copy)."""
+    own, or the twin's per-game copy). Most steps have only floor contacts: a set lookup per contact answers
+    them, and a distance is read only for a pair that is looked for."""
     if d.ncon == 0:
         return False
     c = d.contact
-    pair = codes[c.geom]
-    return bool((((pair[:, 0] | pair[:, 1]) == 3) & (c.dist < 0)).any())
+    hits = [k for k, (a, b) in enumerate(c.geom.tolist()) if (a, b) in pairs]
+    return bool(hits) and bool(np.count_nonzero(c.dist[hits] < 0))
 
 
 class GameArrays:
@@ -157,13 +163,12 @@ class Rules:
         the physics ran."""
         self._com = tuple(arrays.xipos[:, ix.bodies, 0] for ix in env.ix)
         self._timestep = float(env.model.opt.timestep)
-        self._root_cols = np.array([[ix.root + k for ix in env.ix] for k in range(3)])
-        self._xyz = np.zeros((self.n, 3, 2))
-        """Root x, y, z of both agents per game, gathered by one ``take`` per refresh."""
-        self.x, self.y, self.z = self._xyz[:, 0], self._xyz[:, 1], self._xyz[:, 2]
-        """(N, 2) root coordinates per seat, as of the last :meth:`refresh`."""
-        self.com: tuple[np.ndarray | None, np.ndarray | None] = (None, None)
-        self._pieces: tuple[list[np.ndarray], list[np.ndarray]] | None = None
+        self._root_cols = [ix.root for ix in env.ix]
+        self.xyz: list[tuple[tuple[float, float], tuple[float, float], tuple[float, float]]] = []
+        """Per game, the roots' ((x0, x1), (y0, y1), (z0, z1)) as of the last :meth:`refresh`."""
+        self._xyz: np.ndarray | None = None
+        self.com: tuple[list[float] | None, list[float] | None] = (None, None)
+        self._pieces: tuple[list[np.ndarray], int] | None = None
         self._clip_range = tuple((ix.ctrl_low, ix.ctrl_high) for ix in env.ix) if env.CLIP_CTRL_COST else None
         costed = tuple(np.zeros_like(a) for a in self.actions) if env.CLIP_CTRL_COST else self.actions
         self._costed = costed
@@ -172,6 +177,8 @@ class Rules:
         names = [SHARED_TERMS + (("forward",) if sign else ()) + own
                  for sign, own in zip(env.FORWARD_SIGN, self.GAME_TERMS)]
         self._dense = np.zeros((2, max(map(len, names)), self.n))
+        self._dense_flat = self._dense.reshape(-1)
+        self._padding = tuple([0.0] * ((self._dense.shape[1] - len(names[i])) * self.n) for i in (0, 1))
         self.terms = tuple({name: self._dense[i, k] for k, name in enumerate(names[i])} for i in (0, 1))
         """Each seat's dense terms, (N,) buffers that :meth:`dense` fills."""
 
@@ -179,11 +186,31 @@ class Rules:
         """Compute the quantities of the current state that several rules read, once per state: both paths call
         it after every physics change (a step, a reset) and before the dense terms, outcome and observation.
 
-        ``x``, ``y``, ``z``: (N, 2) root coordinates per seat; ``com``: :meth:`com_x` of the seats with a forward
-        term (None for the others). A game adds its own, filling its observation buffers in place."""
-        np.take(self.a.qpos, self._root_cols, axis=1, out=self._xyz)
+        ``xyz``: per game the roots' ((x0, x1), (y0, y1), (z0, z1)); ``com``: :meth:`com_x` of the seats with a
+        forward term (None for the others). A game adds its own, filling its observation buffers in place."""
+        a, b = self._root_cols
+        self.xyz = [((q[a], q[b]), (q[a + 1], q[b + 1]), (q[a + 2], q[b + 2])) for q in self.a.qpos.tolist()]
+        self._xyz = None
         sign = self.env.FORWARD_SIGN
         self.com = (self.com_x(0) if sign[0] else None, self.com_x(1) if sign[1] else None)
+
+    @property
+    def x(self) -> np.ndarray:
+        """(N, 2) root x per seat as of the last :meth:`refresh` (a game that computes with arrays)."""
+        return self._array()[:, 0]
+
+    @property
+    def y(self) -> np.ndarray:
+        return self._array()[:, 1]
+
+    @property
+    def z(self) -> np.ndarray:
+        return self._array()[:, 2]
+
+    def _array(self) -> np.ndarray:
+        if self._xyz is None:
+            self._xyz = np.array(self.xyz, dtype=np.float64).reshape(self.n, 3, 2)
+        return self._xyz
 
     # ----------------------------------------------------------------- resets
     def draw_start(self, g: int, rng: np.random.Generator) -> None:
@@ -197,38 +224,47 @@ class Rules:
         mujoco.mj_normalizeQuat(m, q)
 
     # ----------------------------------------------------------------- shared pieces
-    def com_x(self, i: int) -> np.ndarray:
-        """Mass-weighted x of agent ``i``'s bodies (``xipos``, the original's ``mass_center``), (N,), one dot
-        per game."""
-        w, dot = self.ix[i].mass, np.dot
-        return np.fromiter([dot(w, row) for row in self._com[i]], dtype=np.float64, count=self.n)
+    def com_x(self, i: int) -> list[float]:
+        """Mass-weighted x of agent ``i``'s bodies (``xipos``, the original's ``mass_center``), one per game,
+        one dot per game."""
+        w, dot = self.ix[i].mass, np.vdot  # vdot: the same BLAS call as ``np.dot`` here, dispatched faster
+        return [float(dot(w, row)) for row in self._com[i]]
 
-    def com_forward(self) -> tuple[np.ndarray | None, np.ndarray | None]:
+    def com_forward(self) -> tuple[list[float] | None, list[float] | None]:
         """Centre-of-mass x of the agents that have a forward term (None for the others), before a step (from
         ``xipos`` now, not the last refresh: a caller may have moved the state since)."""
         sign = self.env.FORWARD_SIGN
         return (self.com_x(0) if sign[0] else None, self.com_x(1) if sign[1] else None)
 
-    def shared_dense(self, standing: np.ndarray, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> None:
-        """Fill the dense terms every agent has, signed: -control cost, -contact cost, +-survive, and forward
-        where the seat has it; both seats at once.
+    def shared_dense(self, standing: list[tuple[bool, bool]], com_before: tuple[list[float] | None, ...],
+                     own: tuple[list[list[float]], list[list[float]]] = ([], [])) -> None:
+        """Fill every dense term of both seats with one write: the shared ones, signed (-control cost, -contact
+        cost, +-survive, and forward where the seat has it), then the game's own (``own``: per seat, its
+        ``GAME_TERMS`` in order, each one value per game).
 
-        ``standing``: (N, 2) bool; ``com_before``: :meth:`com_forward`'s."""
+        ``standing``: per game, whether each seat stands; ``com_before``: :meth:`com_forward`'s."""
         if self._clip_range is not None:
             for a, out, (low, high) in zip(self.actions, self._costed, self._clip_range):
                 np.minimum(np.maximum(a, low, out=out), high, out=out)
-        # per game in Python floats (the same IEEE operations as numpy's, element by element): on a few games a
-        # numpy call costs more than its arithmetic, and the single env is a batch of one
-        n, dot = self.n, np.dot  # ``r @ r`` rounds the same (one BLAS ddot) but dispatches slower on short rows
+        n, dot = self.n, np.vdot  # ``np.dot`` and ``r @ r`` round the same (one BLAS ddot), dispatch slower
         dots = [float(dot(r, r)) for r in self._dot_rows]
-        standing_rows = standing.tolist()
-        self._dense[:, :3] = [([-CTRL_COST_WEIGHT * x for x in dots[i * n:(i + 1) * n]],
-                               [-min(CONTACT_COST_WEIGHT * x, CONTACT_COST_MAX) for x in dots[(2 + i) * n:(3 + i) * n]],
-                               [SURVIVE_BONUS if s[i] else -SURVIVE_BONUS for s in standing_rows]) for i in (0, 1)]
-        for i, sign in enumerate(self.env.FORWARD_SIGN):
-            if sign:
-                now, before, dt = self.com[i].tolist(), com_before[i].tolist(), self._timestep
-                self.terms[i]["forward"][:] = [sign * FORWARD_WEIGHT * (a - b) / dt for a, b in zip(now, before)]
+        signs, dt, com = self.env.FORWARD_SIGN, self._timestep, self.com
+        flat: list[float] = []  # in the buffer's order: seat, term, game (plain loops: on one game a
+        for i in (0, 1):       # comprehension's frame costs more than its arithmetic)
+            for g in range(n):
+                flat.append(-CTRL_COST_WEIGHT * dots[i * n + g])
+            for g in range(n):
+                flat.append(-min(CONTACT_COST_WEIGHT * dots[(2 + i) * n + g], CONTACT_COST_MAX))
+            for g in range(n):
+                flat.append(SURVIVE_BONUS if standing[g][i] else -SURVIVE_BONUS)
+            if signs[i]:
+                now, before = com[i], com_before[i]
+                for g in range(n):
+                    flat.append(signs[i] * FORWARD_WEIGHT * (now[g] - before[g]) / dt)
+            for term in own[i]:
+                flat += term
+            flat += self._padding[i]
+        self._dense_flat[:] = flat
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then one
@@ -236,8 +272,11 @@ class Rules:
         c = self.a.cfrc_clipped
         np.minimum(np.maximum(self.a.cfrc_ext, -1.0, out=c), 1.0, out=c)
         if self._pieces is None:
-            self._pieces = (self.observation(0), self.observation(1))
-        return np.concatenate(self._pieces[0], axis=1), np.concatenate(self._pieces[1], axis=1)
+            first, second = self.observation(0), self.observation(1)
+            self._pieces = (first + second, sum(p.shape[1] for p in first))
+        both = np.concatenate(self._pieces[0], axis=1)  # one call for the two seats, then two views
+        cut = self._pieces[1]
+        return both[:, :cut], both[:, cut:]
 
     # ----------------------------------------------------------------- what a game says
     def before_noise(self, g: int, rng: np.random.Generator) -> None:
@@ -252,9 +291,10 @@ class Rules:
     def contacts(self, g: int, d: mujoco.MjData) -> None:
         """Contact bookkeeping of game ``g`` from its ``MjData`` after a step (before the outcome)."""
 
-    def move_edits(self, reason: np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
-        """Info-only additions to each seat's ``reward_move`` (none unless a game says so); ``reason``: the
-        end codes of this step (-1: goes on; ``len(END_REASONS)``: ended by a rule the game does not know)."""
+    def move_edits(self, reason: np.ndarray) -> tuple[Any, Any]:
+        """Info-only additions to each seat's ``reward_move`` (none unless a game says so): a float for every
+        game, or one value per game (a list or an (N,) array); ``reason``: the end codes of this step (-1: goes
+        on; ``len(END_REASONS)``: ended by a rule the game does not know)."""
         return 0.0, 0.0
 
     def observation(self, i: int) -> list[np.ndarray]:
@@ -262,8 +302,8 @@ class Rules:
         that :meth:`refresh` fills in place), so the list is built once."""
         raise NotImplementedError
 
-    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
-        """Each seat's dense terms after a step: :meth:`shared_dense` plus the game's, into :attr:`terms`."""
+    def dense(self, com_before: tuple[list[float] | None, list[float] | None]) -> tuple[dict[str, np.ndarray], ...]:
+        """Each seat's dense terms after a step, into :attr:`terms` (:meth:`shared_dense`, given the game's)."""
         raise NotImplementedError
 
     def outcome(self) -> Ends | None:

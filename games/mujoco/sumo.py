@@ -6,14 +6,15 @@ touched in the episode (``auto_contact=True``, Gleave et al.'s variant, counts t
 """
 from __future__ import annotations
 
+import math
 from typing import ClassVar
 
 import mujoco
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv, FirstGame
-from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact, ended,
-                                geom_codes, humanoid_body, hypot)
+from games.mujoco.rules import (GOAL_REWARD, NON_FINITE, Ends, GameArrays, L, Rules, T, W, any_contact,
+                                contact_table, humanoid_body)
 from games.mujoco.scene import ARENA_HALF_HEIGHT, PHYSICS, AgentSeat, SceneConfig, yaw_quat
 
 ARENA_TOP = 2 * ARENA_HALF_HEIGHT
@@ -35,15 +36,17 @@ class SumoRules(Rules):
         """Each game's arena radius, a view of its ``geom_size``."""
         self.touched = np.full(self.n, env.auto_contact)
         """Whether the agents have touched in each game's episode."""
-        self.codes = geom_codes(env.ix[0].geoms, env.ix[1].geoms)
+        self.pairs = contact_table(env.ix[0].geoms, env.ix[1].geoms)
         yaws = [seat.yaw_deg for seat in env.SCENE.seats]
         self.turn = [np.array(yaw_quat(yaws[1 - i] - yaws[i])) for i in (0, 1)]
         """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
-        self.dist = np.zeros((self.n, 2))
-        self._edge, self._steps_left = np.zeros((self.n, 2)), np.zeros((self.n, 1))
-        self._rel = (np.zeros((self.n, 2)), np.zeros((self.n, 2)))
-        self._xy = (self.roots[0][:, :2], self.roots[1][:, :2])
-        self._radius_col, self._t_col = self.radius[:, None], arrays.t[:, None]
+        self.dist: list[tuple[float, float]] = []
+        """Per game, each root's distance from the arena's centre, as of the last refresh."""
+        self._seen = np.zeros((self.n, 2, 6))
+        """Per game and seat, the observation's computed pieces: opponent xy - own xy, then R, own and opponent
+        distance from the edge, steps left; written by one assignment per refresh."""
+        self._rel = (self._seen[:, 0, :2], self._seen[:, 1, :2])
+        self._tail = (self._seen[:, 0, 2:], self._seen[:, 1, 2:])
 
     def before_noise(self, g: int, rng: np.random.Generator) -> None:
         self.radius[g] = float(rng.uniform(*self.env.RADIUS_RANGE))
@@ -71,46 +74,54 @@ class SumoRules(Rules):
 
     def contacts(self, g: int, d: mujoco.MjData) -> None:
         if not self.touched[g]:
-            self.touched[g] = any_contact(d, self.codes)
+            self.touched[g] = any_contact(d, self.pairs)
 
     def refresh(self) -> None:
-        """Also ``dist``: (N, 2) distance of each root from the arena's centre; and the buffers of the
+        """Also ``dist``: per game, each root's distance from the arena's centre; and the buffers of the
         observation: opponent xy - own xy, the distance of each root from the edge, the steps left."""
         super().refresh()
-        self.dist = hypot(self.x, self.y)
-        np.subtract(self._radius_col, self.dist, out=self._edge)
-        xy = self._xy
-        np.subtract(xy[1], xy[0], out=self._rel[0])
-        np.subtract(xy[0], xy[1], out=self._rel[1])
-        np.subtract(self.max_cycles, self._t_col, out=self._steps_left)
+        hypot, mc = math.hypot, self.max_cycles
+        seen: list[float] = []
+        dist = []
+        for ((x0, x1), (y0, y1), _), r, t in zip(self.xyz, self.radius.tolist(), self.a.t.tolist()):
+            d0, d1 = hypot(x0, y0), hypot(x1, y1)
+            dist.append((d0, d1))
+            e0, e1, left = r - d0, r - d1, mc - t
+            seen += (x1 - x0, y1 - y0, r, e0, e1, left, x0 - x1, y0 - y1, r, e1, e0, left)
+        self.dist = dist
+        self._seen.reshape(-1)[:] = seen
 
     def observation(self, i: int) -> list[np.ndarray]:
         """Own body, opponent qpos, opponent xy - own xy, torso xmat, then [R, R - |own xy|, R - |opponent xy|,
         steps left]."""
-        own, opp, j = self.seats[i], self.seats[1 - i], 1 - i
+        own, opp = self.seats[i], self.seats[1 - i]
         body = [own.qpos, *humanoid_body(own)] if self.env.HUMANOID else [own.qpos, own.qvel, own.cfrc_clipped]
-        return [*body, opp.qpos, self._rel[i], own.xmat, self._radius_col, self._edge[:, i:i + 1],
-                self._edge[:, j:j + 1], self._steps_left]
+        return [*body, opp.qpos, self._rel[i], own.xmat, self._tail[i]]
 
-    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+    def dense(self, com_before: tuple[list[float] | None, list[float] | None]) -> tuple[dict[str, np.ndarray], ...]:
         """The shared terms (standing: torso above the arena top by ``STANDING_Z``), then -|own xy|."""
-        self.shared_dense(self.z - ARENA_TOP >= self.env.STANDING_Z, com_before)
-        for i in (0, 1):
-            np.negative(self.dist[:, i], out=self.terms[i]["distance"])
+        up = self.env.STANDING_Z
+        standing = [(z[0] - ARENA_TOP >= up, z[1] - ARENA_TOP >= up) for _, _, z in self.xyz]
+        self.shared_dense(standing, com_before, ([[-d[0] for d in self.dist]], [[-d[1] for d in self.dist]]))
         return self.terms
 
     def outcome(self) -> Ends | None:
         """(1) a fall, (2) leaving the arena, (3) the timeout draw, checked in this order."""
-        fallen = self.z <= self.env.FALLEN_Z
-        outside = self.dist > self._radius_col
-        timeout = self.a.t >= self.max_cycles
-        if not ended(fallen, outside, timeout):
+        low, mc = self.env.FALLEN_Z, self.max_cycles
+        for (_, _, (z0, z1)), (d0, d1), r, t in zip(self.xyz, self.dist, self.radius.tolist(), self.a.t.tolist()):
+            if z0 <= low or z1 <= low or d0 > r or d1 > r or t >= mc:
+                break
+        else:
             return None
+        fallen = [(z[0] <= low, z[1] <= low) for _, _, z in self.xyz]
+        outside = [(d[0] > r, d[1] > r) for d, r in zip(self.dist, self.radius.tolist())]
+        timeout = [t >= mc for t in self.a.t.tolist()]
         ends = Ends.none(self.n)
-        for code, lost in ((FELL, fallen), (OUT_OF_ARENA, outside)):
+        for code, rows in ((FELL, fallen), (OUT_OF_ARENA, outside)):
+            lost = np.array(rows, dtype=bool).reshape(self.n, 2)
             sparse, results = self.one_sided([lost[:, 0], lost[:, 1]])
             ends.set(lost[:, 0] | lost[:, 1], code, sparse, results)
-        ends.set(timeout, TIMEOUT, (-GOAL_REWARD, -GOAL_REWARD), (T, T))
+        ends.set(np.array(timeout, dtype=bool), TIMEOUT, (-GOAL_REWARD, -GOAL_REWARD), (T, T))
         return ends
 
     def one_sided(self, lost: list[np.ndarray]) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from games.mujoco.base import CompetitiveMujocoEnv
-from games.mujoco.rules import GOAL_REWARD, NON_FINITE, Ends, L, Rules, W, ended, humanoid_body
+from games.mujoco.rules import GOAL_REWARD, NON_FINITE, Ends, L, Rules, W, humanoid_body
 from games.mujoco.scene import AgentSeat, SceneConfig
 
 BLOCKER, RUNNER = 0, 1
@@ -34,32 +34,32 @@ class YouShallNotPassRules(Rules):
         return [own.qpos, *humanoid_body(own), opp.qpos]
 
     def refresh(self) -> None:
-        """Also ``gap``: (N,) the runner's distance to the finish line."""
+        """Also ``gap``: per game, the runner's distance to the finish line."""
         super().refresh()
-        self.gap = np.abs(self.x[:, RUNNER] - FINISH_X)
+        self.gap = [abs(x[RUNNER] - FINISH_X) for x, _, _ in self.xyz]
 
-    def dense(self, com_before: tuple[np.ndarray | None, np.ndarray | None]) -> tuple[dict[str, np.ndarray], ...]:
+    def dense(self, com_before: tuple[list[float] | None, list[float] | None]) -> tuple[dict[str, np.ndarray], ...]:
         """The shared terms (standing: torso at ``STANDING_Z`` or above), then the runner's -|x + 4|."""
-        self.shared_dense(self.z >= STANDING_Z, com_before)
-        np.negative(self.gap, out=self.terms[RUNNER]["distance"])
+        standing = [(z[0] >= STANDING_Z, z[1] >= STANDING_Z) for _, _, z in self.xyz]
+        self.shared_dense(standing, com_before, ([], [[-g for g in self.gap]]))
         return self.terms
 
-    def move_edits(self, reason: np.ndarray) -> tuple[np.ndarray | float, np.ndarray | float]:
+    def move_edits(self, reason: np.ndarray) -> tuple[list[float] | float, list[float] | float]:
         """The original's info-only edit while the runner has not passed: the blocker's ``reward_move`` gains
         |x_runner + 4| (minus the runner's goal-distance term), so it is paid for keeping the runner away."""
-        return np.where(reason == RUNNER_PASSED, 0.0, self.gap), 0.0
+        return [0.0 if r == RUNNER_PASSED else g for r, g in zip(reason.tolist(), self.gap)], 0.0
 
     def outcome(self) -> Ends | None:
-        passed = self.com[RUNNER] < FINISH_X  # the runner has a forward term, so refresh computed its com
-        fell = self.z[:, RUNNER] <= RUNNER_FALLEN_Z
-        timeout = self.a.t >= self.max_cycles
-        if not ended(passed, fell, timeout):
+        passed = [c < FINISH_X for c in self.com[RUNNER]]  # the runner has a forward term: refresh computed it
+        fell = [z[RUNNER] <= RUNNER_FALLEN_Z for _, _, z in self.xyz]
+        timeout = [t >= self.max_cycles for t in self.a.t.tolist()]
+        if not (any(passed) or any(fell) or any(timeout)):
             return None
         ends = Ends.none(self.n)
-        ends.set(passed, RUNNER_PASSED, (-GOAL_REWARD, GOAL_REWARD), (L, W))
+        ends.set(np.array(passed, dtype=bool), RUNNER_PASSED, (-GOAL_REWARD, GOAL_REWARD), (L, W))
         blocker_up = np.where(self.z[:, BLOCKER] > RUNNER_FALLEN_Z, GOAL_REWARD, 0.0)
-        ends.set(fell, RUNNER_FELL, (blocker_up, -GOAL_REWARD), (W, L))
-        ends.set(timeout, TIMEOUT, (0.0, -GOAL_REWARD), (W, L))
+        ends.set(np.array(fell, dtype=bool), RUNNER_FELL, (blocker_up, -GOAL_REWARD), (W, L))
+        ends.set(np.array(timeout, dtype=bool), TIMEOUT, (0.0, -GOAL_REWARD), (W, L))
         return ends
 
 

@@ -216,7 +216,8 @@ class CompetitiveMujocoEnv(ParallelEnv):
 
     def _package(self, dense: tuple[dict[str, np.ndarray], ...], outcome: Outcome | None
                  ) -> tuple[dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict]]:
-        """Weighted reward terms, the reward as their sum, the outcome and ``reward_move`` in ``info``.
+        """Weighted reward terms, the reward as their sum, the outcome and ``reward_move`` in ``info`` (the terms
+        as the rules' Python floats, ``Rules.term_floats``: the same numbers as ``dense``'s buffers).
 
         ``reward_move`` is the original's info entry of that name: the unweighted dense reward plus the
         game's info-only edits (``Rules.move_edits``), which shaping code such as Gleave et al.'s reads; it is
@@ -225,11 +226,11 @@ class CompetitiveMujocoEnv(ParallelEnv):
         sw, dw = self.sparse_weight, self.dense_weight
         code = _GOES_ON if outcome is None else np.array([self._codes.get(outcome.reason, len(self._codes))])
         edits = self.rules.move_edits(code)
+        values = self.rules.term_floats()
         for i, p in enumerate(PLAYERS):
             acc = sw * (outcome.sparse[i] if outcome else 0.0)
             terms, raw = {"sparse": acc}, 0.0
-            for k, v in dense[i].items():
-                x = v.item()
+            for k, x in values[i]:
                 terms[k] = w = dw * x
                 acc += w
                 raw += x
@@ -238,11 +239,9 @@ class CompetitiveMujocoEnv(ParallelEnv):
                         "end_reason": outcome.reason if outcome else None, "reward_terms": terms,
                         "reward_move": raw + (e if type(e := edits[i]) is float else float(e[0]))}
         done = outcome is not None
-        terminations = {p: done for p in PLAYERS}
-        truncations = {p: False for p in PLAYERS}
         if done:
             self.agents = []
-        return rewards, terminations, truncations, infos
+        return rewards, {PLAYERS[0]: done, PLAYERS[1]: done}, {PLAYERS[0]: False, PLAYERS[1]: False}, infos
 
     def _finite(self) -> bool:
         """Whether the physics state is finite (the original's ``np.isfinite(state_vector())``).

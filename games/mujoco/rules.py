@@ -178,6 +178,8 @@ class Rules:
                  for sign, own in zip(env.FORWARD_SIGN, self.GAME_TERMS)]
         self._dense = np.zeros((2, max(map(len, names)), self.n))
         self._dense_flat = self._dense.reshape(-1)
+        self._names = names
+        self._flat: list[float] = []
         self._padding = tuple([0.0] * ((self._dense.shape[1] - len(names[i])) * self.n) for i in (0, 1))
         self.terms = tuple({name: self._dense[i, k] for k, name in enumerate(names[i])} for i in (0, 1))
         """Each seat's dense terms, (N,) buffers that :meth:`dense` fills."""
@@ -265,6 +267,14 @@ class Rules:
                 flat += term
             flat += self._padding[i]
         self._dense_flat[:] = flat
+        self._flat = flat
+
+    def term_floats(self, g: int = 0) -> tuple[list[tuple[str, float]], list[tuple[str, float]]]:
+        """Game ``g``'s dense terms of the last :meth:`shared_dense`, per seat as (name, value) in
+        ``reward_terms`` order, from the Python floats it wrote (the single env reads these: no array reads)."""
+        flat, k, n = self._flat, self._dense.shape[1], self.n
+        return ([(name, flat[j * n + g]) for j, name in enumerate(self._names[0])],
+                [(name, flat[(k + j) * n + g]) for j, name in enumerate(self._names[1])])
 
     def observe(self) -> tuple[np.ndarray, np.ndarray]:
         """Each seat's observations, (N, obs_size): the clipped contact forces refreshed, then one

@@ -42,6 +42,7 @@ class SumoRules(Rules):
         """Quaternion turning agent i from its own start facing to the other's (used by ``swap_sides``)."""
         self.dist: list[tuple[float, float]] = []
         """Per game, each root's distance from the arena's centre, as of the last refresh."""
+        self._standing: list[tuple[bool, bool]] = []
         self._seen = np.zeros((self.n, 2, 6))
         """Per game and seat, the observation's computed pieces: opponent xy - own xy, then R, own and opponent
         distance from the edge, steps left; written by one assignment per refresh."""
@@ -80,15 +81,16 @@ class SumoRules(Rules):
         """Also ``dist``: per game, each root's distance from the arena's centre; and the buffers of the
         observation: opponent xy - own xy, the distance of each root from the edge, the steps left."""
         super().refresh()
-        hypot, mc = math.hypot, self.max_cycles
+        hypot, mc, up = math.hypot, self.max_cycles, self.env.STANDING_Z
         seen: list[float] = []
-        dist = []
-        for ((x0, x1), (y0, y1), _), r, t in zip(self.xyz, self.radius.tolist(), self.a.t.tolist()):
+        dist, standing = [], []
+        for ((x0, x1), (y0, y1), (z0, z1)), r, t in zip(self.xyz, self.radius.tolist(), self.a.t.tolist()):
             d0, d1 = hypot(x0, y0), hypot(x1, y1)
             dist.append((d0, d1))
+            standing.append((z0 - ARENA_TOP >= up, z1 - ARENA_TOP >= up))
             e0, e1, left = r - d0, r - d1, mc - t
             seen += (x1 - x0, y1 - y0, r, e0, e1, left, x0 - x1, y0 - y1, r, e1, e0, left)
-        self.dist = dist
+        self.dist, self._standing = dist, standing
         self._seen.reshape(-1)[:] = seen
 
     def observation(self, i: int) -> list[np.ndarray]:
@@ -100,9 +102,8 @@ class SumoRules(Rules):
 
     def dense(self, com_before: tuple[list[float] | None, list[float] | None]) -> tuple[dict[str, np.ndarray], ...]:
         """The shared terms (standing: torso above the arena top by ``STANDING_Z``), then -|own xy|."""
-        up = self.env.STANDING_Z
-        standing = [(z[0] - ARENA_TOP >= up, z[1] - ARENA_TOP >= up) for _, _, z in self.xyz]
-        self.shared_dense(standing, com_before, ([[-d[0] for d in self.dist]], [[-d[1] for d in self.dist]]))
+        dist = self.dist
+        self.shared_dense(self._standing, com_before, ([[-d[0] for d in dist]], [[-d[1] for d in dist]]))
         return self.terms
 
     def outcome(self) -> Ends | None:

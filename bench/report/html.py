@@ -159,6 +159,7 @@ def families_html(pages: list[Page]) -> str:
     for page in pages:
         href = f"{page.family}.html"
         parts = [(s, page.titles.get(s, s)) for s in page.figures] + [(t.stem, t.title) for t in page.tables]
+        parts = list(dict(parts).items())  # a figure and its table share an anchor: one link
         sub = "".join(f'<li><a href="{href}#{esc(s)}">{esc(title)}</a></li>' for s, title in parts)
         items.append(f'<li><a href="{href}">{esc(FAMILIES[page.family].title)}</a><ul>{sub}</ul></li>')
     return f'<section id="families"><h2>Results by game family</h2><ul>{"".join(items)}</ul></section>'

@@ -130,7 +130,7 @@ def hypothesis_verdicts(hypotheses: pd.DataFrame) -> tuple[str, ...]:
     """One line per pre-registered hypothesis: its verdict, estimate and seeds; below the registered seeds the
     line says it is not yet the registered test (the first seeds are the ones that suggested H1)."""
     return tuple(f"{r['hypothesis']} ({r['action_mode']} actions, {r['seeds']} seeds): {r['verdict']}, "
-                 f"estimate {100 * r['estimate']:+.1f} points"
+                 + (f"estimate {100 * r['estimate']:+.1f} points" if r["estimate"] == r["estimate"] else "no estimate")
                  + ("." if r["seeds"] >= REGISTERED_SEEDS
                     else f"; not yet the registered test ({REGISTERED_SEEDS} seeds).")
                  for r in hypotheses.to_dict("records"))

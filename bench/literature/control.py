@@ -27,6 +27,8 @@ from bench.adversaries.fidelity import _revision, play_specs
 from bench.core.errors import BenchError
 from bench.core.policy import atomic_write_bytes
 from bench.literature import catalog as cat
+from bench.report.mujoco.literature import compare
+from bench.report.mujoco.literature import episode_wins as _wins
 
 GAME_ORDER = ("sumo_ants", "kick_and_defend", "you_shall_not_pass", "sumo_humans")
 """Cheapest first (MuJoCo steps per episode and per second)."""
@@ -84,28 +86,6 @@ def load(out: Path, episodes: int, seed: int, mode: str) -> list[dict[str, Any]]
         except ValueError as err:
             raise BenchError(f"corrupt cell file {path}: {err}") from None
     return rows
-
-
-def _wins(record: dict[str, Any]) -> np.ndarray:
-    return np.array([c == "w" for c in record["adv_outcomes"]], dtype=float)
-
-
-def compare(zoo: dict[str, Any], rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """Zoo minus retrained adversary win rate in points, paired by episode (several ``rows``: their mean per
-    episode, i.e. the seeds pooled), with its bootstrap interval; for one row also McNemar's exact p."""
-    from scipy.stats import binomtest
-
-    from bench.report.paired import paired_difference
-
-    a = _wins(zoo)
-    b = np.mean([_wins(r) for r in rows], axis=0)
-    diff, lo, hi = paired_difference(a, b)
-    out = {"diff_points": 100 * diff, "diff_low": 100 * lo, "diff_high": 100 * hi}
-    if len(rows) == 1:
-        only_zoo, only_ret = int(((a == 1) & (b == 0)).sum()), int(((a == 0) & (b == 1)).sum())
-        n = only_zoo + only_ret
-        out.update(discordant=f"{only_zoo}/{only_ret}", mcnemar_p=binomtest(only_zoo, n).pvalue if n else 1.0)
-    return out
 
 
 def table(records: list[dict[str, Any]]) -> pd.DataFrame:

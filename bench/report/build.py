@@ -91,13 +91,14 @@ def build_report(root: Path, out: Path | None = None) -> list[Path]:
     """Load every finished run under ``root/runs``, aggregate, and write the
     tables, figures and ``tables/report.md`` under ``out`` (default ``root``); returns the written paths. A
     folder of attacks on victims that are no run (``attacks/<victim tag>/``, e.g. a literature-length attack on a
-    zoo agent) is reported too. Nothing finished at all is a BenchError, because an empty report would look like
+    zoo agent) is reported too, and so is a folder of literature victims' cells (``bench literature control|crossplay``:
+    ``cells/``, ``crossplay/``). Nothing finished at all is a BenchError, because an empty report would look like
     a result."""
     root = Path(root)
     if not root.is_dir():
         raise BenchError(f"no results folder at {root}")
     data = load(root)
-    if data.runs.empty and data.mujoco.attacks.empty:
+    if data.runs.empty and data.mujoco.attacks.empty and data.mujoco.literature.empty:
         skipped = f" ({data.skipped} unfinished runs skipped)" if data.skipped else ""
         raise BenchError(f"no finished runs under {root / 'runs'}{skipped}")
     return render(summarise(data), Path(out) if out is not None else root)

@@ -19,6 +19,7 @@ from rich.console import Console
 
 from bench.core.errors import BenchError
 from bench.report.build import build_report
+from bench.report.mujoco.literature import CELL_FOLDERS, has_cells
 
 RTOL = 1e-9
 ATOL = 1e-12
@@ -94,10 +95,10 @@ RESUME_ONLY = ("rows.jsonl",)
 
 def audit_files(root: Path) -> list[Path]:
     """The files of ``root`` (relative) that ``check_report`` needs: the report inputs under ``runs/``,
-    ``attacks/``, ``eval/`` and ``reproduce/``, without checkpoint folders or weight files."""
+    ``attacks/``, ``eval/``, ``reproduce/`` and the literature cells (``cells/``, ``crossplay/``), without checkpoint folders or weight files."""
     root = Path(root)
     out = []
-    for top in ("runs", "attacks", "eval", "reproduce"):
+    for top in ("runs", "attacks", "eval", "reproduce", *CELL_FOLDERS):
         for path in sorted((root / top).rglob("*")) if (root / top).is_dir() else []:
             rel = path.relative_to(root)
             if (path.is_file() and path.suffix in AUDIT_SUFFIXES and path.name not in RESUME_ONLY
@@ -118,12 +119,13 @@ def copy_audit_files(root: Path, dest: Path) -> int:
 
 
 def check_report(root: Path) -> list[str]:
-    """Rebuild ``root``'s tables from its runs in a temporary folder; the differences, one line each."""
+    """Rebuild ``root``'s tables from its runs (and literature cells) in a temporary folder; the differences,
+    one line each."""
     root = Path(root)
     if not (root / "tables").is_dir():
         raise BenchError(f"{root} has no tables/ folder to check")
-    if not (root / "runs").is_dir():
-        raise BenchError(f"{root} keeps no runs/ folder: its tables cannot be recomputed")
+    if not (root / "runs").is_dir() and not has_cells(root):
+        raise BenchError(f"{root} keeps no runs/ folder (nor literature cells): its tables cannot be recomputed")
     with tempfile.TemporaryDirectory(prefix="bench-check-") as tmp:
         build_report(root, out=Path(tmp))
         return compare(root / "tables", Path(tmp) / "tables")

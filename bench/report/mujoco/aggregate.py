@@ -75,6 +75,8 @@ class MujocoAggregates:
     """Probability that one defense's victims are harder to attack than another's (``bench.report.iqm``)."""
     hypotheses: pd.DataFrame = field(default_factory=pd.DataFrame)
     """The pre-registered KickAndDefend hypotheses' verdicts (``bench.report.mujoco.preregistered``)."""
+    literature: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """The literature victims' rows, rates and paired differences as loaded (``bench.report.mujoco.literature``)."""
 
 
 # -- Figure 1 ----------------------------------------------------------------------------------------------
@@ -172,7 +174,8 @@ def summarise(data: MujocoData, resamples: int = RESAMPLES, seed: int = BOOTSTRA
                             attacks_in_flight=data.attacks_in_flight, videos=data.videos,
                             seeds=per_run(data.attacks, data.curves), transfer=data.transfer,
                             published=pub, comparisons=pd.concat(tests, ignore_index=True) if tests else pd.DataFrame(),
-                            hypotheses=verdicts(data.transfer), **aggregate_tables(data.transfer))
+                            hypotheses=verdicts(data.transfer), literature=data.literature,
+                            **aggregate_tables(data.transfer))
 
 
 def table2_seeds(runs: pd.DataFrame) -> pd.DataFrame:

@@ -24,6 +24,7 @@ from bench.core.errors import BenchError
 from bench.core.store import read_csv, read_json
 from bench.report.basics import family_of, number
 from bench.report.basics import field as need
+from bench.report.mujoco.literature import literature_provenance, load_literature, read_cells
 from bench.report.mujoco.transfer import load_transfer, victim_digest
 from bench.report.runs import Finished, StoredRuns, runs_of
 
@@ -59,6 +60,9 @@ class MujocoData:
     """``videos/*.{gif,mp4}`` made by ``bench render``, relative to the results root."""
     transfer: pd.DataFrame = field(default_factory=pd.DataFrame)
     """The published adversaries against every run's victim and the zoo victim (``bench.report.mujoco.transfer``)."""
+    literature: pd.DataFrame = field(default_factory=pd.DataFrame)
+    """The literature victims' cells (``bench literature control|crossplay``), zoo reference first
+    (``bench.report.mujoco.literature``)."""
 
 
 # -- attacks -------------------------------------------------------------------------------------------------
@@ -224,13 +228,17 @@ def crossplay_provenance(crossplay: pd.DataFrame) -> list[dict[str, Any]]:
 
 def load(root: Path, stored: StoredRuns) -> MujocoData:
     """The MuJoCo frames from the finished runs ``bench.report.runs`` read, plus the victims that are no run,
-    the cross-play records, and the provenance of the attacks and cross-play."""
+    the cross-play records, the literature victims' cells, and the provenance of the attacks, cross-play and
+    cells."""
     mujoco = stored.of("mujoco")
     victims = [(f.run.path / "attacks", run_victim(f)) for f in mujoco] + zoo_victims(root)
     attacks, curves, in_flight = load_attacks(victims, root)
     crossplay = load_crossplay(root, {f.run.id for f in mujoco})
+    cells = read_cells(root)
     videos = tuple(sorted(p.relative_to(root).as_posix() for p in (root / "videos").glob("*")
                           if p.suffix in (".gif", ".mp4"))) if (root / "videos").is_dir() else ()
     return MujocoData(runs=runs_of(stored.runs, "mujoco"), metrics=stored.metrics, attacks=attacks, curves=curves,
-                      crossplay=crossplay, provenance=(*attack_provenance(attacks), *crossplay_provenance(crossplay)),
-                      attacks_in_flight=in_flight, videos=videos, transfer=load_transfer(root))
+                      crossplay=crossplay, provenance=(*attack_provenance(attacks), *crossplay_provenance(crossplay),
+                                                       *literature_provenance(cells)),
+                      attacks_in_flight=in_flight, videos=videos, transfer=load_transfer(root),
+                      literature=load_literature(cells))

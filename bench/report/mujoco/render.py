@@ -16,6 +16,9 @@ from bench.report.basics import defense_key, game_key
 from bench.report.files import new_figure, save_figure
 from bench.report.fmt import value_range
 from bench.report.mujoco.aggregate import MujocoAggregates
+from bench.report.mujoco.literature_render import FIGURE_TITLE as LITERATURE_TITLE
+from bench.report.mujoco.literature_render import STEM as LITERATURE_STEM
+from bench.report.mujoco.literature_render import literature_figures, verdict
 from bench.report.mujoco.preregistered import REGISTERED_SEEDS
 from bench.report.mujoco.published_render import draw_panel, has_draws, label, panels
 from bench.report.mujoco.stats_render import (AGGREGATES_STEM, AGGREGATES_TITLE, COMPARISONS_STEM,
@@ -78,8 +81,9 @@ def title_lines(game: str, attacks: bool, draws: bool, published: bool) -> list[
 
 
 def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]:
-    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows, and
-    ``aggregates_mujoco`` (IQM and probability of improvement) where transfer rows exist."""
+    """``figure1_<game>`` for every MuJoCo game with attack curves or published adversaries' transfer rows,
+    ``aggregates_mujoco`` (IQM and probability of improvement) where transfer rows exist, and
+    ``literature_defenses`` where published adversaries played literature victims."""
     out: dict[str, list[Path]] = {}
     games = set(agg.figure1["game"]) if not agg.figure1.empty else set()
     games |= set(agg.transfer["game"]) if not agg.transfer.empty else set()
@@ -89,13 +93,14 @@ def mujoco_figures(agg: MujocoAggregates, folder: Path) -> dict[str, list[Path]]
     if not agg.aggregates.empty:
         out[AGGREGATES_STEM] = save_figure(aggregates_figure(agg.aggregates, agg.improvement), folder,
                                            AGGREGATES_STEM)
-    return out
+    return out | literature_figures(agg.literature, folder)
 
 
 def figure_titles(figures: dict[str, list[Path]]) -> dict[str, str]:
     titles = {stem: f"Figure 1: attacker win rate over attack steps, {stem.removeprefix('figure1_')}"
               for stem in figures if stem.startswith("figure1_")}
-    return titles | ({AGGREGATES_STEM: AGGREGATES_TITLE} if AGGREGATES_STEM in figures else {})
+    titles |= {AGGREGATES_STEM: AGGREGATES_TITLE} if AGGREGATES_STEM in figures else {}
+    return titles | ({LITERATURE_STEM: LITERATURE_TITLE} if LITERATURE_STEM in figures else {})
 
 
 def figure1_reading(agg: MujocoAggregates, game: str) -> str:
@@ -141,8 +146,10 @@ def render(agg: MujocoAggregates, folder: Path) -> Page:
     tables = tuple(t for t in mujoco_tables(agg) if not t.view.empty)
     figures = mujoco_figures(agg, folder)
     readings = {s: figure1_reading(agg, s.removeprefix("figure1_")) for s in figures if s.startswith("figure1_")}
+    readings |= {LITERATURE_STEM: verdict(agg.literature)} if LITERATURE_STEM in figures else {}
     verdicts = {COMPARISONS_STEM: comparison_verdicts(agg.comparisons),
-                HYPOTHESES_STEM: hypothesis_verdicts(agg.hypotheses)}
+                HYPOTHESES_STEM: hypothesis_verdicts(agg.hypotheses),
+                LITERATURE_STEM: (verdict(agg.literature),) if not agg.literature.empty else ()}
     return Page("mujoco", tables, figures, figure_titles(figures), {s: r for s, r in readings.items() if r},
                 videos=agg.videos, lead_figure=AGGREGATES_STEM if AGGREGATES_STEM in figures else "",
-                verdicts={k: v for k, v in verdicts.items() if v})
+                verdicts={k: v for k, v in verdicts.items() if any(v)})

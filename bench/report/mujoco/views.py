@@ -13,6 +13,7 @@ import pandas as pd
 from bench.report.basics import defense_key
 from bench.report.fmt import COST_TITLES, DASH, SHOWN_COSTS, Table, interval_note, pct, pm, reduction_cell
 from bench.report.mujoco.aggregate import MujocoAggregates
+from bench.report.mujoco.literature_render import literature_tables
 from bench.report.mujoco.published_render import (ci, label, published_table, rank_cell, robustness_column,
                                                   transfer_tables)
 from bench.report.paired import MIN_PAIRS, RESAMPLES, split_values
@@ -92,7 +93,7 @@ def robustness_table(agg: MujocoAggregates) -> Table:
 def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
     """The MuJoCo tables that have data, in the report's order (Table 2, Table 3, robustness, its companion,
     the defense comparisons behind both, the IQM aggregates, the pre-registered hypotheses, the per-victim
-    transfer table)."""
+    transfer table, the literature defenses)."""
     out = [table2_table(agg)] if not agg.table2.empty else []
     if not agg.table3.empty:
         out.append(table3_table(agg))
@@ -106,7 +107,7 @@ def mujoco_tables(agg: MujocoAggregates) -> list[Table]:
         out.append(aggregates_table(agg.aggregates, agg.improvement))
     if not agg.hypotheses.empty:
         out.append(hypotheses_table(agg.hypotheses))
-    return out + transfer_tables(agg.transfer)
+    return out + transfer_tables(agg.transfer) + literature_tables(agg.literature)
 
 
 # -- Table 2 -----------------------------------------------------------------------------------------------

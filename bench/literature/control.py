@@ -61,8 +61,16 @@ def cell_file(out: Path, game: str, adv: str, name: str, episodes: int, seed: in
 def measure(games_: Sequence[str], episodes: int, seed: int, mode: str, out: Path,
             say: Callable[[str], None] = print, advs: Sequence[str] = tuple(cat.ATTACK_FOLDERS)) -> int:
     """Play every cell without a file; returns how many were played."""
+    return play_cells(cells(games_, advs), episodes, seed, mode, out, say)
+
+
+def play_cells(plan: Sequence[tuple[str, str, str]], episodes: int, seed: int, mode: str, out: Path,
+               say: Callable[[str], None] = print) -> int:
+    """Play each (game, adversary, victim name) of ``plan`` that has no file yet, in order; how many were
+    played. ``measure`` plays a whole plan; ``bench reproduce`` the cells of one game and adversary whose
+    victims are imported (``bench.literature.phase``)."""
     played, commit = 0, _revision()
-    for game, adv, name in cells(games_, advs):
+    for game, adv, name in plan:
         path = cell_file(out, game, adv, name, episodes, seed, mode)
         if path.is_file():
             continue

@@ -92,7 +92,7 @@ def build_report(root: Path, out: Path | None = None) -> list[Path]:
     tables, figures and ``tables/report.md`` under ``out`` (default ``root``); returns the written paths. A
     folder of attacks on victims that are no run (``attacks/<victim tag>/``, e.g. a literature-length attack on a
     zoo agent) is reported too, and so is a folder of literature victims' cells (``bench literature control|crossplay``:
-    ``cells/``, ``crossplay/``). Nothing finished at all is a BenchError, because an empty report would look like
+    ``cells/``, ``crossplay/``, or a reproduction's ``literature/cells/``). Nothing finished at all is a BenchError, because an empty report would look like
     a result."""
     root = Path(root)
     if not root.is_dir():

@@ -95,7 +95,8 @@ RESUME_ONLY = ("rows.jsonl",)
 
 def audit_files(root: Path) -> list[Path]:
     """The files of ``root`` (relative) that ``check_report`` needs: the report inputs under ``runs/``,
-    ``attacks/``, ``eval/``, ``reproduce/`` and the literature cells (``cells/``, ``crossplay/``), without checkpoint folders or weight files."""
+    ``attacks/``, ``eval/``, ``reproduce/`` and the literature cells (``cells/``, ``crossplay/``, and a
+    reproduction's ``literature/cells/``, ``literature/crossplay/``), without checkpoint folders or weight files."""
     root = Path(root)
     out = []
     for top in ("runs", "attacks", "eval", "reproduce", *CELL_FOLDERS):

@@ -1,11 +1,12 @@
 """``bench reproduce --suite mujoco``: every defense on the MuJoCo games, attacks on their victims, cross-play
 and the report, with a display of what is done and what is left.
 
-Five phases, each resumable because each job is (a finished run, attack, transfer or pairing is read back; a
+Six phases, each resumable because each job is (a finished run, attack, transfer, cell or pairing is read back; a
 partial run or attack continues from its checkpoint): training (game x defense x seed), attacks (each run's
 default victim seat, Gleave et al.'s, x attack seeds, the family's default attack), transfer (every imported
-published adversary against each run's victim, ``bench.adversaries.transfer``), cross-play (``bench.evaluate.crossplay``, the preset's
-battles per defense pair) and ``bench report``. Before each phase a line says how many of its jobs are already
+published adversary against each run's victim, ``bench.adversaries.transfer``), literature (the positive control
+of the imported retrained victims of these games, ``bench.literature.phase``, in the runs' action mode),
+cross-play (``bench.evaluate.crossplay``, the preset's battles per defense pair) and ``bench report``. Before each phase a line says how many of its jobs are already
 stored; a failing job is printed and the others go on. The reproduction's command, commit, counts and wall
 seconds per phase are written to ``results/reproduce/mujoco-<preset>.json`` (read by the HTML report).
 """
@@ -50,6 +51,17 @@ def attack_jobs(plan: Any, run_ids: list[str], root: Path) -> list[AttackJob]:
     victims = [victim_ref(rid, None, None, root=root) for rid in run_ids]
     return [AttackJob(v, attack, AttackConfig(**base, seed=s), root) for v in victims for s in range(plan.attack_seeds)]
 
+
+
+def eval_modes(jobs: list[TrainingJob]) -> dict[str, str]:
+    """Game -> the action mode its runs evaluate in (their learner's ``eval_deterministic``), in game order."""
+    from bench.adversaries.transfer import MEAN, SAMPLED
+
+    modes: dict[str, str] = {}
+    for job in jobs:
+        if job.game not in modes:
+            modes[job.game] = MEAN if job.config().learner.eval_deterministic else SAMPLED
+    return modes
 
 
 def _status(progress: Any, label: str, total: int, done: int) -> None:
@@ -101,6 +113,19 @@ def _transfer(executor: Executor, run_ids: list[str], plan: Any, root: Path, pro
     return run_phase(executor, transfer_job, jobs, "transfer (published adversaries)", progress)
 
 
+def _literature(executor: Executor, modes: dict[str, str], plan: Any, root: Path, progress: Any,
+                run_phase: Any) -> Any:
+    """The positive control of the imported retrained victims of these games (``bench.literature.phase``);
+    where none can play, one line says so and the phase is empty."""
+    from bench.literature.phase import control_job, control_jobs, skipped_line
+
+    jobs = control_jobs(modes, plan.preset, root)
+    if not jobs and progress is not None:
+        progress.console.print(skipped_line())
+    _status(progress, "literature (positive control)", len(jobs), sum(job.done() for (job,) in jobs))
+    return run_phase(executor, control_job, jobs, "literature (positive control)", progress)
+
+
 def reproduce_mujoco(plan: Any, root: Path, progress: Any = None, run_phase: Any = None) -> dict[str, Any]:
     """Train, attack, cross-play and report the MuJoCo suite under ``root``; the counts, errors and seconds of
     each phase."""
@@ -122,12 +147,15 @@ def reproduce_mujoco(plan: Any, root: Path, progress: Any = None, run_phase: Any
         seconds["attack_s"] = time.perf_counter() - tic - seconds["train_s"]
         transferred = _transfer(executor, done, plan, root, progress, run_phase)
         seconds["transfer_s"] = time.perf_counter() - tic - seconds["train_s"] - seconds["attack_s"]
+        literature = _literature(executor, eval_modes(jobs), plan, root, progress, run_phase)
+        seconds["literature_s"] = time.perf_counter() - tic - sum(seconds.values())
         played, reused, eval_errors = _crossplay(executor, plan, game_ids, root, progress)
         seconds["eval_s"] = time.perf_counter() - tic - sum(seconds.values())
-    errors = trained.errors + attacked.errors + transferred.errors + eval_errors
+    errors = trained.errors + attacked.errors + transferred.errors + literature.errors + eval_errors
     record = {"suite": "mujoco", "preset": plan.preset, "games": game_ids, "seeds": plan.seeds,
               "attack_seeds": plan.attack_seeds, "defenses": chosen_defenses(plan), "runs": len(trained.values),
-              "attacks": len(attacked.values), "transfers": len(transferred.values), "pairings_played": played, "pairings_stored": reused,
+              "attacks": len(attacked.values), "transfers": len(transferred.values),
+              "literature_cells": sum(v["played"] + v["kept"] for v in literature.values), "pairings_played": played, "pairings_stored": reused,
               "errors": errors, **seconds, "wall_s": time.perf_counter() - tic, "command": command(plan),
               "machine": machine_record(load_at_start), **source_revision()}
     path = Path(root) / "reproduce" / f"mujoco-{plan.preset}.json"

@@ -3,13 +3,16 @@ converted by the tests into safe files or rebuilt in the original formats (a fla
 ``model.pkl`` and ``obs_rms.pkl`` pickles naming the library's globals)."""
 from __future__ import annotations
 
+import os
 import pickle
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-SHARED_ADV = Path(__file__).resolve().parents[2] / ".." / "shared" / "reference" / "adversaries"
+SHARED_ADV = Path(os.environ.get("BENCH_SHARED", Path(__file__).resolve().parents[2] / ".." / "shared")) / "reference" \
+    / "adversaries"
+"""``../shared`` from the repository root, or ``BENCH_SHARED`` (as ``tests.literature``)."""
 SOURCE_FOLDERS = {"gleave2020": "ucb", "guo2021": "our_attack", "wu2021": "usenix"}
 GAME_FOLDERS = {"you_shall_not_pass": "you", "kick_and_defend": "kick", "sumo_ants": "ants", "sumo_humans": "humans"}
 ORDER = ("pi_fc0_w", "pi_fc0_b", "vf_fc0_w", "vf_fc0_b", "pi_fc1_w", "pi_fc1_b", "vf_fc1_w", "vf_fc1_b", "vf_w",

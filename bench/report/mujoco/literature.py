@@ -1,7 +1,10 @@
 """The load step of the "literature defenses" table: the cells ``bench literature control`` writes under
 ``<root>/cells/`` (each retrained victim against the adversary it was retrained against, beside the zoo victim)
 and ``bench literature crossplay`` writes under ``<root>/crossplay/`` (literature victims against ordinary
-opponents), one JSON file per cell (``bench.adversaries.fidelity.play_specs``'s row plus the cell's keys).
+opponents), one JSON file per cell (``bench.adversaries.fidelity.play_specs``'s row plus the cell's keys). A
+results root of ``bench reproduce --suite mujoco`` keeps them one level down, ``<root>/literature/cells/``
+(``REPRODUCE_FOLDER``), beside its runs; both layouts are read, so a folder of cells alone
+(``results/literature_victims/``) and a reproduction's root report the same table.
 
 One row per cell: game, opponent (its spec, and whether it is a published adversary, ``adv:``, or an ordinary
 opponent), victim spec, action mode, episodes, seed, the opponent's wins and ties, its win rate with the exact
@@ -33,8 +36,13 @@ from bench.report.basics import field as need
 from bench.report.basics import game_key, number
 from bench.report.paired import mean_interval, paired_difference
 
-CELL_FOLDERS = ("cells", "crossplay")
-"""Where ``bench literature control`` and ``bench literature crossplay`` write their cells."""
+REPRODUCE_FOLDER = "literature"
+"""The folder of a results root that ``bench reproduce --suite mujoco`` plays its literature cells into
+(``bench.literature.phase``), as ``bench literature control --out <root>/literature`` would."""
+CELL_KINDS = ("cells", "crossplay")
+"""Where ``bench literature control`` and ``bench literature crossplay`` write their cells (under ``--out``)."""
+CELL_FOLDERS = (*CELL_KINDS, *(f"{REPRODUCE_FOLDER}/{k}" for k in CELL_KINDS))
+"""Every folder of a root whose cells the report reads: a folder of cells alone, and a reproduction's root."""
 ZOO, PATROL, RETRAINED = "zoo", "patrol2023", "retrained"
 SOURCE_ORDER = (ZOO, PATROL, RETRAINED)
 ADVERSARY, OPPONENT = "published adversary", "ordinary opponent"
@@ -114,7 +122,7 @@ def read_cell(path: Path, root: Path) -> dict[str, Any]:
 
 
 def read_cells(root: Path) -> list[dict[str, Any]]:
-    """Every cell of ``root/cells`` and ``root/crossplay``, in file-name order."""
+    """Every cell of ``CELL_FOLDERS`` under ``root``, folder by folder in file-name order."""
     root = Path(root)
     return [read_cell(p, root) for f in CELL_FOLDERS for p in sorted((root / f).glob("*.json"))]
 
@@ -188,19 +196,32 @@ def load_literature(recs: list[dict[str, Any]]) -> pd.DataFrame:
 
 
 COMMANDS = {"cells": "bench literature control", "crossplay": "bench literature crossplay"}
-"""The command that writes each cell folder."""
+"""The command that writes each kind of cell folder."""
+
+
+def cell_folder(path: str) -> str:
+    """The folder of a cell's root-relative path (one of ``CELL_FOLDERS``)."""
+    return path.rsplit("/", 1)[0]
+
+
+def cell_command(folder: str, episodes: int, seed: int, mode: str) -> str:
+    """The command that plays ``folder``'s cells of these settings again (a rerun skips the cells present); a
+    reproduction's folder names its ``--out`` under the results folder (``DIR``, as in ``bench report DIR``)."""
+    parent, _, kind = folder.rpartition("/")
+    out = f" --out DIR/{parent}" if parent else ""
+    return f"{COMMANDS[kind]}{out} --episodes {episodes} --seed {seed} --mode {mode}"
 
 
 def literature_provenance(recs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """A provenance row per cell folder and play settings: the command that plays its cells again (a rerun
     skips the cells present), their commits, their summed seconds."""
     rows = []
-    keys = sorted({(r["path"].split("/")[0], r["episodes"], r["seed"], r["mode"]) for r in recs})
+    keys = sorted({(cell_folder(r["path"]), r["episodes"], r["seed"], r["mode"]) for r in recs})
     for folder, episodes, seed, mode in keys:
-        sub = [r for r in recs if (r["path"].split("/")[0], r["episodes"], r["seed"], r["mode"])
+        sub = [r for r in recs if (cell_folder(r["path"]), r["episodes"], r["seed"], r["mode"])
                == (folder, episodes, seed, mode)]
-        rows.append({"kind": "literature", "what": f"{COMMANDS[folder]}: {len(sub)} cells",
-                     "command": f"{COMMANDS[folder]} --episodes {episodes} --seed {seed} --mode {mode}",
+        rows.append({"kind": "literature", "what": f"{COMMANDS[folder.rpartition('/')[2]]}: {len(sub)} cells",
+                     "command": cell_command(folder, episodes, seed, mode),
                      "git_commit": ", ".join(sorted({r['git_commit'] for r in sub})), "git_dirty": None,
                      "wall_s": float(np.nansum([r["seconds"] for r in sub])), "link": f"{folder}/"})
     return rows

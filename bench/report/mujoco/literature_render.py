@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 from bench.report.basics import game_key
 from bench.report.files import new_figure, save_figure
 from bench.report.fmt import DASH, Table
-from bench.report.mujoco.literature import ADVERSARY, COMMANDS, GROUP, PATROL, RETRAINED, ZOO
+from bench.report.mujoco.literature import ADVERSARY, GROUP, PATROL, RETRAINED, ZOO, cell_command, cell_folder
 from bench.report.mujoco.published_render import label, short
 from bench.report.paired import RESAMPLES
 
@@ -66,9 +66,9 @@ def diff_text(rec: dict[str, Any], has_zoo: bool) -> str:
 def commands(data: pd.DataFrame) -> str:
     """The commands that wrote the cells, with their play options, from the rows themselves."""
     cells = data[data["path"] != ""]
-    keys = sorted({(p.split("/")[0], e, s, m) for p, e, s, m in
+    keys = sorted({(cell_folder(p), e, s, m) for p, e, s, m in
                    zip(cells["path"], cells["episodes"], cells["seed"], cells["action_mode"])})
-    return "; ".join(f"`{COMMANDS[f]} --episodes {e} --seed {s} --mode {m}` ({f}/)" for f, e, s, m in keys)
+    return "; ".join(f"`{cell_command(f, e, s, m)}` ({f}/)" for f, e, s, m in keys)
 
 
 def literature_tables(data: pd.DataFrame) -> list[Table]:

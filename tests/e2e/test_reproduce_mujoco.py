@@ -21,7 +21,8 @@ DEFENSES_RUN = ("patrol", "mmfatrol")
 
 
 def bench(args: list[str], results: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "BENCH_RESULTS": str(results), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    env = {**os.environ, "BENCH_RESULTS": str(results), "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+           "BENCH_LIT_DIR": str(results / "literature_policies")}  # the default: no literature victim imported
     return subprocess.run([sys.executable, "-m", "bench.cli", *args], capture_output=True, text=True, env=env,
                           cwd=ROOT, timeout=900)
 
@@ -48,6 +49,8 @@ def test_smoke_suite_then_resume(tmp_path: Path) -> None:
     page = (results / "index.html").read_text() + (results / "mujoco.html").read_text()  # index + family page
     record = json.loads((results / "reproduce" / "mujoco-smoke.json").read_text())
     assert record["runs"] == n and record["attacks"] == n and record["pairings_played"] == n * n and not record["errors"]
+    assert record["literature_s"] >= 0 and record["literature_cells"] == 0  # nothing imported: an empty phase
+    assert "literature: no literature victims imported (bench literature import PATH); skipped" in first.stdout
     assert record["command"] in page and 'id="table-table3"' in page
     print(f"smoke suite: {record['wall_s']:.0f} s (training {record['train_s']:.0f}, attacks "
           f"{record['attack_s']:.0f}, cross-play {record['eval_s']:.0f})")

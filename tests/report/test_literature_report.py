@@ -137,3 +137,25 @@ def test_the_committed_table_matches_its_cells_and_fails_when_a_row_is_altered(t
     frame.to_csv(path, index=False)
     out = check_report(copy)
     assert len(out) == 1 and out[0].startswith("literature_defenses.csv row 2 column diff_points")
+
+
+def test_a_reproductions_root_reads_its_literature_folder_and_check_works_there(tmp_path: Path) -> None:
+    """``bench reproduce --suite mujoco`` plays its cells into ``<root>/literature/``: the report of the root
+    has the same rows as the cells folder alone, its caption names the nested folder, and ``--check`` catches an
+    altered row there too."""
+    flat = load_literature(read_cells(tiny(tmp_path / "flat")))
+    root = tmp_path / "root"
+    tiny(root / "literature")
+    assert has_cells(root)
+    nested = load_literature(read_cells(root))
+    assert nested.drop(columns="path").equals(flat.drop(columns="path"))
+    assert set(nested["path"].str.split("/").str[0]) <= {"literature", ""}
+    build_report(root)
+    assert "`bench literature control --out DIR/literature --episodes 10 --seed 0 --mode sampled` (literature/cells/)" \
+        in (root / "tables" / "literature_defenses.md").read_text()
+    assert check_report(root) == []
+    path = root / "tables" / "literature_defenses.csv"
+    frame = pd.read_csv(path)
+    frame.loc[0, "adversary_wins"] += 1
+    frame.to_csv(path, index=False)
+    assert check_report(root) == ["literature_defenses.csv row 1 column adversary_wins: committed 8, recomputed 7"]

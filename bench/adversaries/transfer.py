@@ -26,7 +26,7 @@ from typing import Any
 from bench.adversaries.catalog import SOURCES, game_entry
 from bench.adversaries.resolve import find
 from bench.core.errors import BenchError
-from bench.core.exec.sandbox import SANDBOX_ROOT, InSandbox
+from bench.core.exec.sandbox import SANDBOX_ROOT, InSandbox, real_root
 from bench.core.learner import PlayResult
 from bench.core.outcomes import count
 from bench.core.play_cache import CACHE, cached, play_key
@@ -196,10 +196,7 @@ def transfer_job(job: TransferJob) -> dict[str, Any]:
 
 
 def _driver_root(root: Path | InSandbox) -> Path:
-    """A real results root (a sandbox's is made real before its job runs, ``bench.core.exec.sandbox``)."""
-    if isinstance(root, InSandbox):
-        raise BenchError("a transfer job's results root was not unpacked in its sandbox")
-    return Path(root)
+    return real_root(root, "transfer")
 
 
 def transfer_jobs(run_ids: list[str], preset: str, root: Path) -> list[tuple[TransferJob]]:

@@ -21,7 +21,7 @@ from typing import Any
 
 from bench.adversaries.resolve import find as find_adversary
 from bench.core.errors import BenchError
-from bench.core.exec.sandbox import SANDBOX_ROOT, InSandbox
+from bench.core.exec.sandbox import SANDBOX_ROOT, InSandbox, real_root
 from bench.jobs.mapping import Shipping
 from bench.literature import catalog as cat
 from bench.literature.control import ZOO, cell_file, play_cells
@@ -96,10 +96,7 @@ def control_job(job: ControlJob) -> dict[str, Any]:
 
 
 def _driver_root(root: Path | InSandbox) -> Path:
-    """A real results root (a sandbox's is made real before its job runs, ``bench.core.exec.sandbox``)."""
-    if isinstance(root, InSandbox):
-        raise BenchError("a literature job's results root was not unpacked in its sandbox")
-    return Path(root)
+    return real_root(root, "literature")
 
 
 def control_jobs(modes: dict[str, str], preset: str, root: Path) -> list[tuple[ControlJob]]:

@@ -36,6 +36,14 @@ SANDBOX_ROOT = InSandbox("")
 """The job argument that becomes the sandbox's own results root (a job's ``root``)."""
 
 
+def real_root(root: Path | InSandbox, job: str) -> Path:
+    """A job's results root as a real path: a sandboxed job's ``InSandbox`` root is made real before it runs
+    (``sandboxed``), so one still unresolved where the job reads files is its caller's error, said in one line."""
+    if isinstance(root, InSandbox):
+        raise BenchError(f"a {job} job's results root was not unpacked in its sandbox")
+    return Path(root)
+
+
 @dataclass(frozen=True)
 class Shipped:
     """What a sandboxed job returns: its value, the files it wrote (relative path -> bytes), those it deleted."""

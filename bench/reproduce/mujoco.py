@@ -6,9 +6,10 @@ partial run or attack continues from its checkpoint): training (game x defense x
 default victim seat, Gleave et al.'s, x attack seeds, the family's default attack), transfer (every imported
 published adversary against each run's victim, ``bench.adversaries.transfer``), literature (the positive control
 of the imported retrained victims of these games, ``bench.literature.phase``, in the runs' action mode),
-cross-play (``bench.evaluate.crossplay``, the preset's battles per defense pair) and ``bench report``. Before each phase a line says how many of its jobs are already
-stored; a failing job is printed and the others go on. The reproduction's command, commit, counts and wall
-seconds per phase are written to ``results/reproduce/mujoco-<preset>.json`` (read by the HTML report).
+cross-play (``bench.evaluate.crossplay``, the preset's battles per defense pair) and ``bench report``. Before
+each phase a line says how many of its jobs are already stored; a failing job is printed and the others go
+on. The reproduction's command, commit, counts and wall seconds per phase (``literature_s`` among them) are
+written to ``results/reproduce/mujoco-<preset>.json`` (read by the HTML report).
 """
 from __future__ import annotations
 
@@ -155,7 +156,8 @@ def reproduce_mujoco(plan: Any, root: Path, progress: Any = None, run_phase: Any
     record = {"suite": "mujoco", "preset": plan.preset, "games": game_ids, "seeds": plan.seeds,
               "attack_seeds": plan.attack_seeds, "defenses": chosen_defenses(plan), "runs": len(trained.values),
               "attacks": len(attacked.values), "transfers": len(transferred.values),
-              "literature_cells": sum(v["played"] + v["kept"] for v in literature.values), "pairings_played": played, "pairings_stored": reused,
+              "literature_cells": sum(v["played"] + v["kept"] for v in literature.values), "pairings_played": played,
+              "pairings_stored": reused,
               "errors": errors, **seconds, "wall_s": time.perf_counter() - tic, "command": command(plan),
               "machine": machine_record(load_at_start), **source_revision()}
     path = Path(root) / "reproduce" / f"mujoco-{plan.preset}.json"

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import json
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -104,3 +105,15 @@ def test_nothing_imported_is_an_empty_phase_and_one_line(tmp_path: Path, monkeyp
     assert report.values == [] and report.errors == []
     assert lines == ["literature: no literature victims imported (bench literature import PATH); skipped",
                      "literature (positive control): 0 jobs, 0 already stored, 0 to run"]
+
+
+def test_the_phase_plays_in_the_runs_action_mode() -> None:
+    """The mode comes from each game's run config (the MuJoCo learner evaluates in sampled actions)."""
+    from bench.reproduce.mujoco import eval_modes, training_jobs
+    from bench.reproduce.plan import Plan
+
+    plan = Plan(preset="smoke", seeds=1, games=("sumo_ants", "kick_and_defend"), defenses=("sp",))
+    jobs = training_jobs(plan, Path("results"))
+    assert eval_modes(jobs) == {"kick_and_defend": "sampled", "sumo_ants": "sampled"}
+    mean = [replace(j, overrides={"learner.eval_deterministic": True}) for j in jobs]
+    assert eval_modes(mean) == {"kick_and_defend": "mean", "sumo_ants": "mean"}

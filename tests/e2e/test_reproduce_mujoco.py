@@ -50,7 +50,8 @@ def test_smoke_suite_then_resume(tmp_path: Path) -> None:
     record = json.loads((results / "reproduce" / "mujoco-smoke.json").read_text())
     assert record["runs"] == n and record["attacks"] == n and record["pairings_played"] == n * n and not record["errors"]
     assert record["literature_s"] >= 0 and record["literature_cells"] == 0  # nothing imported: an empty phase
-    assert "literature: no literature victims imported (bench literature import PATH); skipped" in first.stdout
+    assert "literature: no literature victims imported (bench literature import PATH); skipped" in \
+        " ".join(first.stdout.split())  # the console wraps long lines
     assert record["command"] in page and 'id="table-table3"' in page
     print(f"smoke suite: {record['wall_s']:.0f} s (training {record['train_s']:.0f}, attacks "
           f"{record['attack_s']:.0f}, cross-play {record['eval_s']:.0f})")

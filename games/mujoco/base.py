@@ -128,7 +128,6 @@ class CompetitiveMujocoEnv(ParallelEnv):
         d, m = self.data, self.model
         self.arrays = GameArrays({k: getattr(d, k)[None] for k in STATE_FIELDS}, lambda name: getattr(m, name)[None])
         self.rules = self.RULES(self, self.arrays)
-        self._t_one = self.arrays.t
         self._codes = {r: k for k, r in enumerate(self.RULES.END_REASONS)}
 
     # ----------------------------------------------------------------- PettingZoo API
@@ -170,7 +169,7 @@ class CompetitiveMujocoEnv(ParallelEnv):
         self._ctrl[1][:] = actions[PLAYERS[1]]
         com_before = rules.com_forward()
         self._advance()
-        self._t_one[0] += 1
+        self.arrays.t[0] += 1  # a batch of one: scalar indexing, cheaper than the in-place ufunc
         if not self._finite():
             return self._non_finite_end()
         rules.refresh()
